@@ -1,0 +1,1 @@
+"""skilldsl: humanoid robot skills as text."""

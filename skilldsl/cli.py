@@ -1,0 +1,50 @@
+"""The `skilldsl` command line. Subcommands live in skilldsl/commands/<name>.py, each with
+`register(subparsers)`; this module only dispatches and maps outcomes to exit codes:
+0 clean, 1 errors found, 2 usage or I/O error."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# Each entry: a module under skilldsl.commands exposing register(subparsers).
+COMMAND_MODULES = [
+    "lang",       # lint, params, compile, fmt
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="skilldsl", description=__doc__.split("\n")[0])
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"skilldsl.commands.{name}").register(sub)
+    return parser
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return f"skilldsl {version('skilldsl')}"
+    except PackageNotFoundError:
+        return "skilldsl (not installed)"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the skilldsl command line, one module each."""
