@@ -85,6 +85,7 @@ class Op:
     kind: str                  # "set" | "inc" | "scale" | "reset"
     joint: str                 # canonical joint name (for reset: each joint of the group)
     value: Expr | None         # None for reset
+    span: object = None        # where the statement was written (for diagnostics)
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,8 @@ class SkillTemplate:
             env = self.params.mapping(values)
         return self._compile_env(env, clamp)
 
-    def _compile_env(self, env: Mapping[str, float], clamp: bool) -> CompiledSkill:
+    def _compile_env(self, env: Mapping[str, float], clamp: bool, on_clamp=None) -> CompiledSkill:
+        """`on_clamp(op, wanted, got)` is told of every target the joint limits clamp."""
         if self.mirror_of is not None:
             src = self.mirror_of._compile_env(env, clamp)
             frames = []
@@ -155,7 +157,10 @@ class SkillTemplate:
                     scales[op.joint] = v
                     continue
                 nv = pose[op.joint] + v if op.kind == "inc" else v
-                pose[op.joint] = robot.joints[robot.index(op.joint)].clamp(nv) if clamp else nv
+                cv = robot.joints[robot.index(op.joint)].clamp(nv)
+                if cv != nv and on_clamp is not None:
+                    on_clamp(op, nv, cv)
+                pose[op.joint] = cv if clamp else nv
             if kt.wait is not None:
                 wait = kt.wait.eval(env)
             frames.append(Keyframe(kt.index, dict(pose), dict(scales), float(wait or 0.0), kt.interp))

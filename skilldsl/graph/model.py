@@ -1,0 +1,173 @@
+"""The checked agent: skills as nodes, legal transitions as edges, REQUIRE rules, as data.
+
+`AgentGraph.graph` is a `networkx.DiGraph` (node attribute `skill`: the `SkillNode`; edge
+attributes `edge`: the `Edge`). Algorithms over it are plain functions (checks.py, routing.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..lang.span import Span
+from .parser import AgentFile, Require
+
+
+@dataclass
+class LoadedSkill:
+    """A skill loaded by a USE line: its template (None where only compiled numbers are known)."""
+    name: str
+    template: object | None          # skilldsl.skill.SkillTemplate
+    compiled: object | None          # skilldsl.skill.CompiledSkill with its default values
+    file: str | None
+    use_span: Span | None            # the USE item that brought it in
+    mirror_of: str | None = None     # SKILL x MIRROR y in its skill file: y
+
+    @property
+    def loop(self) -> bool | None:
+        if self.compiled is not None:
+            return bool(self.compiled.loop)
+        if self.template is not None:
+            return bool(self.template.loop)
+        return None
+
+
+@dataclass
+class SkillNode:
+    name: str
+    template: str                    # the loaded skill whose template it runs (its own name unless aliased)
+    loaded: LoadedSkill | None       # None: unknown skill (reported as G101)
+    params_file: Path | None = None
+    params: dict[str, float] = field(default_factory=dict)   # values from params_file
+    compiled: object | None = None   # CompiledSkill with this node's values
+    alias_span: Span | None = None   # the SKILL line defining it, if any
+    first_span: Span | None = None   # first mention in the agent file
+
+    @property
+    def own_params(self) -> bool:
+        """True where the agent gives the skill its own (optimised) parameter set (thick border)."""
+        return self.params_file is not None
+
+    @property
+    def is_alias(self) -> bool:
+        return self.template != self.name
+
+    @property
+    def loop(self) -> bool | None:
+        if self.compiled is not None:
+            return bool(self.compiled.loop)
+        return self.loaded.loop if self.loaded else None
+
+    @property
+    def span(self) -> Span | None:
+        return self.alias_span or self.first_span
+
+
+@dataclass
+class Edge:
+    src: str
+    dst: str
+    anytime: bool
+    span: Span                       # where the edge is written (the target's name on its line)
+    line: int
+
+    def fires(self, src_loop: bool | None) -> str:
+        """When the transition may fire: "anytime", "cycle_end" (LOOP source) or "finish" (one-shot)."""
+        if self.anytime:
+            return "anytime"
+        if src_loop is None:
+            return "end"
+        return "cycle_end" if src_loop else "finish"
+
+
+@dataclass
+class AgentGraph:
+    name: str
+    path: str
+    file: AgentFile
+    initial: str | None = None
+    initial_span: Span | None = None
+    loaded: dict[str, LoadedSkill] = field(default_factory=dict)
+    nodes: dict[str, SkillNode] = field(default_factory=dict)
+    edges: dict[tuple[str, str], Edge] = field(default_factory=dict)
+    rules: list[Require] = field(default_factory=list)
+    diagnostics: list = field(default_factory=list)     # found while loading (syntax, files, names)
+    _graph: object = None
+
+    # -- structure -----------------------------------------------------------------------------
+    @property
+    def graph(self):
+        """The transitions as a networkx.DiGraph, nodes and edges in file order."""
+        if self._graph is None:
+            import networkx as nx
+            g = nx.DiGraph(name=self.name)
+            for n, node in self.nodes.items():
+                g.add_node(n, skill=node)
+            for (a, b), e in self.edges.items():
+                g.add_edge(a, b, edge=e)
+            self._graph = g
+        return self._graph
+
+    def successors(self, name: str) -> list[str]:
+        return [b for (a, b) in self.edges if a == name]
+
+    def predecessors(self, name: str) -> list[str]:
+        return [a for (a, b) in self.edges if b == name]
+
+    def fires(self, src: str, dst: str) -> str:
+        node = self.nodes.get(src)
+        return self.edges[(src, dst)].fires(node.loop if node else None)
+
+    def mirror_pairs(self) -> list[tuple[str, str]]:
+        """Pairs of nodes that are mirror images: by MIRROR in their skill files, else by an
+        _L/_R (or _Left/_Right) name suffix with the same stem. Each node has one partner at most."""
+        pairs: list[tuple[str, str]] = []
+        taken: set[str] = set()
+        by_template: dict[str, list[str]] = {}
+        for n, node in self.nodes.items():
+            by_template.setdefault(node.template, []).append(n)
+        for n, node in self.nodes.items():
+            if n in taken or node.loaded is None or node.is_alias or not node.loaded.mirror_of:
+                continue
+            partner = node.loaded.mirror_of
+            if partner in self.nodes and partner not in taken and partner != n:
+                pairs.append(tuple(sorted((n, partner), key=_lr_key)))
+                taken.update((n, partner))
+        suffixes = (("_L", "_R"), ("_Left", "_Right"), ("_l", "_r"))
+        for n in self.nodes:
+            if n in taken:
+                continue
+            for left, right in suffixes:
+                if n.endswith(left):
+                    partner = n[: -len(left)] + right
+                    if partner in self.nodes and partner not in taken:
+                        pairs.append((n, partner))
+                        taken.update((n, partner))
+                        break
+        return pairs
+
+    def mirror_map(self) -> dict[str, str]:
+        m = {}
+        for a, b in self.mirror_pairs():
+            m[a], m[b] = b, a
+        return m
+
+    # -- output --------------------------------------------------------------------------------
+    def to_json(self) -> dict:
+        return {
+            "agent": self.name, "file": self.path, "initial": self.initial,
+            "skills": [{"name": n, "template": node.template, "loop": node.loop,
+                        "own_params": node.own_params,
+                        "params_file": str(node.params_file) if node.params_file else None,
+                        "known": node.loaded is not None}
+                       for n, node in self.nodes.items()],
+            "transitions": [{"from": a, "to": b, "fires": self.fires(a, b), "line": e.line}
+                            for (a, b), e in self.edges.items()],
+            "rules": [{"kind": r.kind, "skill": r.skill.text, "allowed": [x.text for x in r.allowed],
+                       "line": r.span.line} for r in self.rules],
+            "mirror_pairs": [list(p) for p in self.mirror_pairs()],
+        }
+
+
+def _lr_key(name: str):
+    return (0 if name.endswith(("_L", "_Left", "_l")) else 1, name)

@@ -1,0 +1,93 @@
+"""Where evaluations run: any `concurrent.futures.Executor`.
+
+- serial: in this process, one after another (`SerialExecutor`);
+- a process pool (the default: all cores), workers started with "spawn" and ignoring Ctrl-C so
+  that only the harness sees it and can checkpoint cleanly;
+- Dask distributed (`pip install skilldsl[dask]`): a scheduler address (a cluster started by
+  hand, or by dask-jobqueue on HTCondor/SLURM) or a LocalCluster of N worker processes.
+
+Results do not depend on the executor: every evaluation's seed is fixed before it is submitted
+and results are put back in submission order.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from concurrent.futures import Executor, Future
+
+
+class SerialExecutor(Executor):
+    """Runs each call at submit time, in this process."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        f: Future = Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except Exception as e:  # noqa: BLE001 - handed to the caller through the future
+            f.set_exception(e)
+        return f
+
+    def shutdown(self, wait=True, *, cancel_futures=False):
+        pass
+
+
+def _ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover
+        return max(1, os.cpu_count() or 1)
+
+
+class ExecutorHandle:
+    """An executor, how many workers it has, a description, and how to close it."""
+
+    def __init__(self, executor: Executor, workers: int, description: str, closers=()):
+        self.executor, self.workers, self.description = executor, workers, description
+        self._closers = list(closers)
+
+    def close(self, cancel: bool = False):
+        try:
+            self.executor.shutdown(wait=not cancel, cancel_futures=cancel)
+        except TypeError:  # executors without cancel_futures
+            self.executor.shutdown(wait=not cancel)
+        for c in self._closers:
+            try:
+                c()
+            except Exception:  # noqa: BLE001 - closing must not mask results
+                pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close(cancel=exc[0] is not None)
+
+
+def make_executor(workers: int | None = None, *, dask: str | None = None, dask_local: int | None = None) -> ExecutorHandle:
+    """workers=1: serial; workers=None: a process pool over all cores; dask / dask_local: Dask."""
+    if dask or dask_local:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError as e:
+            raise RuntimeError("Dask is not installed: pip install 'skilldsl[dask]'") from e
+        if dask:
+            client = Client(dask, timeout=30)
+            n = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
+            return ExecutorHandle(client.get_executor(), n, f"dask {dask} ({n} worker threads)", [client.close])
+        cluster = LocalCluster(n_workers=int(dask_local), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        client = Client(cluster)
+        return ExecutorHandle(client.get_executor(), int(dask_local), f"dask LocalCluster ({dask_local} workers)",
+                              [client.close, cluster.close])
+    n = default_workers() if workers is None else int(workers)
+    if n <= 1:
+        return ExecutorHandle(SerialExecutor(), 1, "serial")
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    pool = ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn"), initializer=_ignore_sigint)
+    return ExecutorHandle(pool, n, f"process pool ({n} workers)")
