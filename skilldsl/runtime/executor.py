@@ -22,7 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..skill import CompiledSkill
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # skilldsl.skill imports the language front end
+    from ..skill import CompiledSkill
 from .falls import FallDetector, torso_angles
 from .player import KeyframePlayer
 

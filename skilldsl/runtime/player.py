@@ -25,7 +25,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..skill import CompiledSkill
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # skilldsl.skill imports the language front end
+    from ..skill import CompiledSkill
 
 EPS = 1e-9
 
