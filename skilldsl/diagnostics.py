@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import Enum
 
-from .lang.span import Span
+from .span import Span
 
 
 class Severity(str, Enum):

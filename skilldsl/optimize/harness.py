@@ -386,11 +386,6 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     except KeyboardInterrupt:
         # outside an evaluation batch (between generations): the last checkpoint stands as written
         interrupted = True
-        rep.close()
-        if log is not None:
-            log.close()
-        if own:
-            handle.close(cancel=True)
         raise Interrupted(None) from None
     finally:
         rep.close()

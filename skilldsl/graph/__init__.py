@@ -1,0 +1,35 @@
+"""Agent graphs: the skills an agent has and the legal transitions between them (the paper's
+Figure 4), as a small language (grammar/agent.lark), checks, routes, decoupling and drawings.
+
+    from skilldsl.graph import load_agent, check, route, next_skill
+    agent = load_agent("library/agents/A2.agent")
+    diags = check(agent)                              # list[Diagnostic]
+    route(agent, "WalkFront_F", "Turn_L")             # ['WalkFront_F', 'WalkFront_S', 'Turn_L']
+
+Nothing here imports mujoco, cma or matplotlib.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import lang as _lang  # noqa: F401  (skilldsl.lang before skilldsl.diagnostics: import cycle)
+from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump
+from .load import library_skills, load_agent, load_agent_text
+from .model import AgentGraph, Edge, LoadedSkill, SkillNode
+from .parser import AgentFile, parse_agent_text
+from .routing import NoRoute, find_route, next_skill, route, route_table
+
+
+def lint_agent(path: str | Path, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG) -> list:
+    """Every diagnostic for an agent file (syntax, names, files, graph checks); never raises."""
+    return check(load_agent(path), max_jump=max_jump)
+
+
+def is_agent_file(path: str | Path) -> bool:
+    return str(path).endswith(".agent")
+
+
+__all__ = ["AgentGraph", "AgentFile", "Edge", "LoadedSkill", "SkillNode", "NoRoute", "DEFAULT_MAX_JUMP_DEG",
+           "check", "find_route", "is_agent_file", "library_skills", "lint_agent", "load_agent",
+           "load_agent_text", "next_skill", "parse_agent_text", "pose_jump", "route", "route_table"]

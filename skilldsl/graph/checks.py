@@ -1,0 +1,157 @@
+"""Graph checks over a loaded AgentGraph (networkx algorithms; located diagnostics).
+
+    G110 error    skill unreachable from INITIAL
+    G111 error    trap: no way back to INITIAL from a reachable skill
+    G112 error    one-shot skill with no outgoing transition
+    G120 error    transition breaks REQUIRE X FROM ...
+    G121 error    transition breaks REQUIRE X ONLY_VIA Y
+    G130 warning  skill loaded (USE) but never used
+    G140 warning  pose jump over a transition above the threshold (degrees)
+    G150 warning  mirrored pair of skills whose transitions are not mirrored
+"""
+
+from __future__ import annotations
+
+from ..diagnostics import Diagnostic, error, warning
+from .model import AgentGraph
+
+DEFAULT_MAX_JUMP_DEG = 30.0
+
+
+def check(agent: AgentGraph, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG) -> list[Diagnostic]:
+    """Every diagnostic for the agent: those found while loading, then the graph checks.
+    `max_jump` (degrees) is the pose continuity threshold; None turns that check off."""
+    out = list(agent.diagnostics)
+    out += check_reachability(agent)
+    out += check_rules(agent)
+    out += check_unused(agent)
+    if max_jump is not None:
+        out += check_pose_continuity(agent, max_jump)
+    out += check_mirrored_edges(agent)
+    return out
+
+
+def _diag(agent, make, code, msg, span, hint=None):
+    return make(code, msg, span, hint, agent.file.source_line(span))
+
+
+def check_reachability(agent: AgentGraph) -> list[Diagnostic]:
+    import networkx as nx
+    out = []
+    g = agent.graph
+    init = agent.initial
+    if init is None or init not in g:
+        return out
+    reach = nx.descendants(g, init) | {init}
+    back = nx.ancestors(g, init) | {init}
+    for n, node in agent.nodes.items():
+        if n not in reach:
+            preds = agent.predecessors(n)
+            hint = (f"it is entered only from {', '.join(preds)}, themselves unreachable" if preds
+                    else f"add a transition into it, e.g. {init} -> {n}")
+            out.append(_diag(agent, error, "G110", f"skill '{n}' cannot be reached from INITIAL {init}",
+                             node.span, hint))
+    for n, node in agent.nodes.items():
+        one_shot_dead_end = node.loop is False and g.out_degree(n) == 0
+        if one_shot_dead_end:
+            out.append(_diag(agent, error, "G112",
+                             f"one-shot skill '{n}' has no outgoing transition: the agent stops when it ends",
+                             node.span, f"add a transition out of it, e.g. {n} -> {init}"))
+            continue
+        if n in reach and n not in back:
+            succ = [s for s in agent.successors(n) if s != n]
+            hint = (f"from '{n}' the agent can only go on to {', '.join(succ)}, none of which leads back"
+                    if succ else f"add a transition out of it, e.g. {n} -> {init}")
+            out.append(_diag(agent, error, "G111", f"trap: no way back to INITIAL {init} from '{n}'",
+                             node.span, hint))
+    return out
+
+
+def check_rules(agent: AgentGraph) -> list[Diagnostic]:
+    out = []
+    for rule in agent.rules:
+        x = rule.skill.text
+        allowed = {a.text for a in rule.allowed}
+        text = " ".join(agent.file.source_line(rule.span).split("#", 1)[0].split())
+        for (a, b), e in agent.edges.items():
+            if a == b:
+                continue          # staying in a skill is neither entering nor leaving it
+            if rule.kind == "from" and b == x and a not in allowed:
+                out.append(_diag(agent, error, "G120",
+                                 f"transition {a} -> {x} breaks '{text}' (line {rule.span.line})", e.span,
+                                 f"{x} may be entered only from {', '.join(sorted(allowed))}"))
+            elif rule.kind == "only_via":
+                y = rule.allowed[0].text
+                if b == x and a != y:
+                    out.append(_diag(agent, error, "G121",
+                                     f"transition {a} -> {x} breaks '{text}' (line {rule.span.line})", e.span,
+                                     f"{x} may be entered only from {y}: route through it ({a} -> {y} -> {x})"))
+                elif a == x and b != y:
+                    out.append(_diag(agent, error, "G121",
+                                     f"transition {x} -> {b} breaks '{text}' (line {rule.span.line})", e.span,
+                                     f"{x} may be left only to {y}: route through it ({x} -> {y} -> {b})"))
+    return out
+
+
+def check_unused(agent: AgentGraph) -> list[Diagnostic]:
+    used = set(agent.nodes) | {n.template for n in agent.nodes.values()}
+    # a skill defined as another's mirror image needs its source loaded
+    used |= {agent.loaded[u].mirror_of for u in list(used) if u in agent.loaded and agent.loaded[u].mirror_of}
+    out = []
+    for name, ls in agent.loaded.items():
+        if name not in used:
+            where = f" (from {ls.file})" if ls.file else ""
+            out.append(_diag(agent, warning, "G130", f"skill '{name}'{where} is loaded but never used", ls.use_span,
+                             "add transitions for it or load fewer skills"))
+    return out
+
+
+def pose_jump(a_compiled, b_compiled, *, anytime: bool = False) -> tuple[float, str | None, float, float]:
+    """The largest joint jump (degrees) from A's last pose (any of A's poses when `anytime`) to B's
+    first: (jump, joint, from_deg, to_deg)."""
+    if not a_compiled or not b_compiled or not a_compiled.keyframes or not b_compiled.keyframes:
+        return 0.0, None, 0.0, 0.0
+    first = b_compiled.keyframes[0].targets
+    frames = a_compiled.keyframes if anytime else a_compiled.keyframes[-1:]
+    best = (0.0, None, 0.0, 0.0)
+    for k in frames:
+        for j, v in k.targets.items():
+            if j in first:
+                d = abs(first[j] - v)
+                if d > best[0]:
+                    best = (d, j, v, first[j])
+    return best
+
+
+def check_pose_continuity(agent: AgentGraph, max_jump: float = DEFAULT_MAX_JUMP_DEG) -> list[Diagnostic]:
+    out = []
+    for (a, b), e in agent.edges.items():
+        na, nb = agent.nodes.get(a), agent.nodes.get(b)
+        if na is None or nb is None:
+            continue
+        jump, joint, v0, v1 = pose_jump(na.compiled, nb.compiled, anytime=e.anytime)
+        if joint is not None and jump > max_jump:
+            which = "one of its poses" if e.anytime else "its last pose"
+            out.append(_diag(agent, warning, "G140",
+                             f"{a} -> {b}: joint {joint} jumps {jump:.1f} deg (from {v0:.1f} in {which} to "
+                             f"{v1:.1f} in {b}'s first), more than {max_jump:g}", e.span,
+                             "insert a skill in between, soften the keyframes, or raise --max-jump"))
+    return out
+
+
+def check_mirrored_edges(agent: AgentGraph) -> list[Diagnostic]:
+    m = agent.mirror_map()
+    if not m:
+        return []
+    out = []
+    for (a, b), e in agent.edges.items():
+        if a not in m and b not in m:
+            continue
+        ma, mb = m.get(a, a), m.get(b, b)
+        if (ma, mb) not in agent.edges:
+            pair = next(p for p in agent.mirror_pairs() if a in p or b in p)
+            out.append(_diag(agent, warning, "G150",
+                             f"{a} -> {b} has no mirror image: {ma} -> {mb} is missing "
+                             f"({pair[0]} and {pair[1]} are a mirrored pair)", e.span,
+                             f"add {ma} -> {mb}, or drop {a} -> {b}"))
+    return out

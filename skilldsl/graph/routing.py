@@ -1,0 +1,116 @@
+"""Routes through an agent's legal transitions: what the run-time skill machine asks.
+
+    route(agent, "WalkFront_F", "Turn_L")      -> ["WalkFront_F", "WalkFront_S", "Turn_L"]
+    next_skill(agent, "WalkFront_F", "Turn_L") -> "WalkFront_S"
+
+Routes are shortest in the number of transitions; ties go to the transition written first in
+the agent file. No route raises `NoRoute` carrying a located diagnostic (G160/G101).
+"""
+
+from __future__ import annotations
+
+from ..diagnostics import Diagnostic, did_you_mean, error
+from .model import AgentGraph
+
+
+class NoRoute(LookupError):
+    """No legal sequence of transitions leads from `current` to `wanted`."""
+
+    def __init__(self, diagnostic: Diagnostic):
+        super().__init__(diagnostic.message)
+        self.diagnostic = diagnostic
+
+
+def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] | None, list[Diagnostic]]:
+    """The shortest legal skill sequence from `current` to `wanted` (both included), or
+    (None, [diagnostic]). `current == wanted` gives [current]: the skill keeps running."""
+    diags = []
+    for role, name in (("current", current), ("wanted", wanted)):
+        if name not in agent.nodes:
+            diags.append(error("G101", f"unknown skill '{name}' ({role} skill) in agent {agent.name}", None,
+                               did_you_mean(name, agent.nodes) or f"skills: {', '.join(agent.nodes)}"))
+    if diags:
+        return None, diags
+    if current == wanted:
+        return [current], []
+    path = _bfs(agent, current, wanted)
+    if path is None:
+        node = agent.nodes[wanted]
+        reach = _reachable(agent, current)
+        hint = (f"from {current} the agent can reach {', '.join(sorted(reach - {current}))}"
+                if len(reach) > 1 else f"{current} has no transition to another skill")
+        entered = agent.predecessors(wanted)
+        if entered:
+            hint += f"; {wanted} is entered only from {', '.join(entered)}"
+        span = node.span
+        return None, [error("G160", f"no route from {current} to {wanted} in agent {agent.name}", span, hint,
+                            agent.file.source_line(span))]
+    return path, []
+
+
+def route(agent: AgentGraph, current: str, wanted: str) -> list[str]:
+    """The shortest legal skill sequence from `current` to `wanted`; raises NoRoute."""
+    path, diags = find_route(agent, current, wanted)
+    if path is None:
+        raise NoRoute(diags[0])
+    return path
+
+
+def next_skill(agent: AgentGraph, current: str, wanted: str) -> str:
+    """The first step of route(current, wanted): the skill to run after `current`."""
+    path = route(agent, current, wanted)
+    return path[1] if len(path) > 1 else path[0]
+
+
+def _succ_table(agent: AgentGraph) -> dict[str, list[str]]:
+    table = getattr(agent, "_succ_cache", None)
+    if table is None or table[0] != len(agent.edges):
+        succ: dict[str, list[str]] = {n: [] for n in agent.nodes}
+        for a, b in agent.edges:
+            succ.setdefault(a, []).append(b)
+        table = (len(agent.edges), succ)
+        agent._succ_cache = table
+    return table[1]
+
+
+def _bfs(agent: AgentGraph, a: str, b: str) -> list[str] | None:
+    succ = _succ_table(agent)
+    parent = {a: None}
+    frontier = [a]
+    while frontier:
+        nxt = []
+        for u in frontier:
+            for v in succ.get(u, ()):
+                if v in parent:
+                    continue
+                parent[v] = u
+                if v == b:
+                    out = [v]
+                    while parent[out[-1]] is not None:
+                        out.append(parent[out[-1]])
+                    return out[::-1]
+                nxt.append(v)
+        frontier = nxt
+    return None
+
+
+def _reachable(agent: AgentGraph, a: str) -> set[str]:
+    succ = _succ_table(agent)
+    seen, stack = {a}, [a]
+    while stack:
+        for v in succ.get(stack.pop(), ()):
+            if v not in seen:
+                seen.add(v)
+                stack.append(v)
+    return seen
+
+
+def route_table(agent: AgentGraph) -> dict[tuple[str, str], str]:
+    """next_skill for every (current, wanted) pair with a route: a lookup table for controllers."""
+    table = {}
+    for a in agent.nodes:
+        for b in agent.nodes:
+            path = _bfs(agent, a, b) if a != b else [a]
+            if path:
+                table[(a, b)] = path[1] if len(path) > 1 else a
+    return table

@@ -1,0 +1,94 @@
+"""A run folder: best parameters (TOML and UT tab form), evaluations.jsonl (written as the run
+goes), curve.csv and curve.png, summary.json and command.txt."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+CURVE_FIELDS = ["generation", "evaluations", "best", "best_stderr", "mean", "mean_stderr", "best_so_far",
+                "fall_rate", "pitch_mean_deg", "flight_fraction", "failed", "wall_seconds"]
+
+
+def _atomic_text(path: Path, text: str):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _clean(o):
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    return o
+
+
+def write_outputs(outdir: Path, result, space, write_params=None):
+    from ..lang.paramfile import write_params_toml, write_params_ut
+    s = result.summary
+    header = (f"{s['algo']} on {s['task']}: {s['evaluations']} of {s['budget']} evaluations, seed {s['seed']}"
+              + (f"; re-evaluated {s['final']['mean']:.4g} +- {s['final']['stderr']:.2g} over {s['final']['runs']} runs"
+                 if s.get("final") else "; INTERRUPTED (resume with --resume)"))
+    write_params_toml(outdir / "best_params.toml", result.params, header)
+    write_params_ut(outdir / "best_params.txt", result.params, header)
+    _atomic_text(outdir / "summary.json", json.dumps(_clean(s), indent=2) + "\n")
+    tmp = outdir / "curve.csv.tmp"
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, CURVE_FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for row in result.curve:
+            w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in CURVE_FIELDS})
+    os.replace(tmp, outdir / "curve.csv")
+    if result.curve:
+        plot_curve(result.curve, outdir / "curve.png", title=f"{s['algo']} on {s['task']} (seed {s['seed']})",
+                   unit=s.get("unit", ""), final=s.get("final"), seed_fitness=s.get("seed_fitness"))
+
+
+def plot_curve(curve, path, *, title="", unit="", final=None, seed_fitness=None):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ev = [r["evaluations"] for r in curve]
+    fig, axes = plt.subplots(2 if any(r.get("fall_rate") is not None for r in curve) else 1, 1,
+                             figsize=(7, 6), sharex=True, squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 1]} if any(r.get("fall_rate") is not None for r in curve) else None)
+    ax = axes[0][0]
+    for key, label, color in (("best", "best of generation", "tab:blue"), ("mean", "population mean", "tab:orange")):
+        y = [r[key] for r in curve]
+        e = [r[f"{key}_stderr"] for r in curve]
+        ax.errorbar(ev, y, yerr=e, label=label, color=color, capsize=2, lw=1.2, marker=".", ms=4)
+    if final:
+        ax.errorbar([ev[-1]], [final["mean"]], yerr=[final["stderr"]], fmt="s", color="tab:green", capsize=4,
+                    label=f"answer re-evaluated ({final['runs']} runs)"
+                          + (f", {final['falls']} fell" if "falls" in final else ""))
+    if seed_fitness:
+        ax.axhline(seed_fitness["mean"], color="gray", ls="--", lw=1, label="seed (re-evaluated)")
+    ax.set_ylabel(f"fitness ({unit})" if unit else "fitness")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    if len(axes) > 1:
+        ax2 = axes[1][0]
+        ax2.plot(ev, [100 * (r.get("fall_rate") or 0) for r in curve], color="tab:red", label="falls (% of runs)")
+        if any(r.get("flight_fraction") is not None for r in curve):
+            ax2.plot(ev, [100 * (r.get("flight_fraction") or 0) for r in curve], color="tab:purple",
+                     label="flight (% of time)")
+        if any(r.get("pitch_mean_deg") is not None for r in curve):
+            ax2.plot(ev, [r.get("pitch_mean_deg") or 0 for r in curve], color="tab:brown", label="torso pitch (deg)")
+        ax2.grid(alpha=0.3)
+        ax2.legend(fontsize=7, loc="best")
+        ax2.set_xlabel("simulations")
+    else:
+        ax.set_xlabel("simulations")
+    fig.tight_layout()
+    tmp = Path(str(path) + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
