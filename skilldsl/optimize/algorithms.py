@@ -64,9 +64,12 @@ class CMAES(Algorithm):
     """CMA-ES through pycma: mean at the seed, per-parameter stds from SIGMA, bounds from RANGE.
 
     pycma draws from numpy's *global* generator (its `seed` option only calls np.random.seed),
-    and that generator's state is not in the strategy's pickle. We keep our own copy of that
-    state and swap it in around every call, so the search is reproducible, resumable and
-    unaffected by anyone else's use of np.random in this process."""
+    and that generator's state is not in the strategy's pickle. Worse, its default `randn`
+    option is the bound method np.random.randn, which pickles the global RandomState *by value*:
+    an unpickled strategy silently draws from a private copy. So we give pycma a RandomState of
+    our own as `randn` (pickled with the strategy, one object), and also keep a copy of the
+    global state, swapped in around every call, for any other draw pycma makes. The search is
+    reproducible, resumable and unaffected by anyone else's use of np.random in this process."""
 
     name = "cma"
 
@@ -74,12 +77,13 @@ class CMAES(Algorithm):
         super().__init__(space, popsize, seed, generations)
         import cma
         stds = np.clip(space.unit_sigma, 1e-6, None)
+        self._rs = np.random.RandomState(int(seed % (2**32 - 1)))
         saved = np.random.get_state()
         try:
             self.es = cma.CMAEvolutionStrategy(
                 self.x0, sigma0,
                 {"CMA_stds": stds, "bounds": [0.0, 1.0], "popsize": self.popsize,
-                 "seed": int(seed % (2**32 - 1)) + 1, "verbose": -9, "verb_log": 0,
+                 "seed": int(seed % (2**32 - 1)) + 1, "randn": self._rs.randn, "verbose": -9, "verb_log": 0,
                  "verb_disp": 0, "tolfun": 0, "tolfunhist": 0, "tolx": 0, "tolstagnation": 1e9,
                  "tolflatfitness": 1e9, "maxiter": np.inf, "maxfevals": np.inf})
             self._np_state = np.random.get_state()

@@ -1,0 +1,197 @@
+"""The harness: outputs, seeds, resume, executors, failures, Ctrl-C."""
+
+import json
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skilldsl.optimize import Interrupted, RunError, make_executor, optimize
+from skilldsl.optimize.harness import CHECKPOINT, derive_seed
+from skilldsl.tasks.quadratic import NoisyQuadratic
+
+KW = dict(budget=600, popsize=10, avg=3, seed=11)
+
+
+def _search_records(out):
+    return [json.loads(line) for line in (Path(out) / "evaluations.jsonl").read_text().splitlines()]
+
+
+def _same(a, b):
+    assert a.params == b.params
+    assert a.summary["final"] == b.summary["final"]
+    strip = lambda c: [{k: v for k, v in r.items() if k != "wall_seconds"} for r in c]  # noqa: E731
+    assert strip(a.curve) == strip(b.curve)
+
+
+@pytest.mark.parametrize("algo", ["cma", "ga"])
+def test_run_folder_contents(tmp_path, algo):
+    task = NoisyQuadratic()
+    res = optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", command="skilldsl optimize x", **KW)
+    out = tmp_path / "r"
+    for f in ("best_params.toml", "best_params.txt", "evaluations.jsonl", "curve.csv", "curve.png",
+              "summary.json", "command.txt", CHECKPOINT):
+        assert (out / f).exists(), f
+    s = json.loads((out / "summary.json").read_text())
+    for k in ("task", "algo", "budget", "evaluations", "seed_fitness", "final", "wall_seconds"):
+        assert k in s
+    assert set(s["final"]) >= {"mean", "stderr", "runs"}
+    recs = _search_records(out)
+    search = [r for r in recs if r["phase"] == "search"]
+    assert len(search) == s["evaluations"] == 600
+    assert len({r["seed"] for r in recs}) == len(recs)               # every evaluation its own seed
+    assert all({"params", "seed", "fitness", "wall"} <= set(r) for r in recs)
+    assert (out / "curve.csv").read_text().count("\n") == s["generations"] + 1
+    assert "p0\t" in (out / "best_params.txt").read_text()
+    assert (out / "command.txt").read_text().strip() == "skilldsl optimize x"
+    assert res.summary["final"]["mean"] > res.summary["seed_fitness"]["mean"]
+    # a second run into the same folder is refused rather than overwriting it
+    with pytest.raises(RunError, match="already holds a run"):
+        optimize(task, task.space(), algo=algo, workers=1, out=out, **KW)
+
+
+def test_seeds_come_from_the_master_seed():
+    assert derive_seed(1, 0, 2, 3, 4) == derive_seed(1, 0, 2, 3, 4)
+    assert len({derive_seed(1, 0, 0, c, r) for c in range(10) for r in range(10)}) == 100
+    assert derive_seed(1, 0, 0, 0, 0) != derive_seed(2, 0, 0, 0, 0)
+
+
+def test_budget_smaller_than_a_generation_is_refused():
+    task = NoisyQuadratic()
+    with pytest.raises(RunError, match="smaller than one generation"):
+        optimize(task, task.space(), budget=20, popsize=10, avg=3, workers=1)
+
+
+class InterruptOnce(NoisyQuadratic):
+    """Raises KeyboardInterrupt (as Ctrl-C would) at its `at`-th call, once."""
+
+    def __init__(self, at, **kw):
+        super().__init__(**kw)
+        self.at, self.calls, self.fired = at, 0, False
+
+    def evaluate(self, values, seed):
+        self.calls += 1
+        if self.calls == self.at and not self.fired:
+            self.fired = True
+            raise KeyboardInterrupt
+        return super().evaluate(values, seed)
+
+
+@pytest.mark.parametrize("algo", ["cma", "hc", "cem", "ga", "rwg"])
+def test_ctrl_c_then_resume_equals_uninterrupted(tmp_path, algo):
+    ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo=algo, workers=1, **KW)
+    task = InterruptOnce(at=10 + 3 * 30 + 17)        # in the middle of generation 4
+    with pytest.raises(Interrupted) as ei:
+        optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", **KW)
+    part = ei.value.result
+    assert part.interrupted and part.summary["generations"] == 3
+    assert json.loads((tmp_path / "r" / "summary.json").read_text())["interrupted"] is True
+    ck = pickle.loads((tmp_path / "r" / CHECKPOINT).read_bytes())
+    assert len(ck["partial"]["search"]) == 16                  # finished evaluations are kept
+    resumed = optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", resume=True, **KW)
+    assert task.calls == 10 + 600 + 10 + 1                     # nothing evaluated twice
+    _same(ref, resumed)
+    assert len([r for r in _search_records(tmp_path / "r") if r["phase"] == "search"]) == 600
+
+
+KILL_SCRIPT = textwrap.dedent("""
+    import os, signal, sys
+    from skilldsl.optimize import optimize
+    from skilldsl.tasks.quadratic import NoisyQuadratic
+
+    class Killer(NoisyQuadratic):
+        n = 0
+        def evaluate(self, values, seed):
+            Killer.n += 1
+            if Killer.n == int(sys.argv[2]):
+                os.kill(os.getpid(), signal.SIGKILL)
+            return super().evaluate(values, seed)
+
+    t = Killer()
+    optimize(t, t.space(), algo="cma", workers=1, out=sys.argv[1], budget=600, popsize=10, avg=3, seed=11)
+""")
+
+
+def test_killed_process_resumes_to_the_same_end(tmp_path):
+    script = tmp_path / "kill.py"
+    script.write_text(KILL_SCRIPT)
+    out = tmp_path / "r"
+    p = subprocess.run([sys.executable, str(script), str(out), str(10 + 5 * 30 + 4)], capture_output=True)
+    assert p.returncode == -signal.SIGKILL
+    assert (out / CHECKPOINT).exists()
+    resumed = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo="cma", workers=1, out=out, resume=True, **KW)
+    ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo="cma", workers=1, **KW)
+    _same(ref, resumed)
+    search = [r for r in _search_records(out) if r["phase"] == "search"]
+    assert len(search) == 600                                 # the half-written generation was dropped
+    assert [r["seed"] for r in search] == sorted({r["seed"] for r in search}, key=[r["seed"] for r in search].index)
+
+
+def test_resume_with_other_options_is_refused(tmp_path):
+    t = NoisyQuadratic()
+    optimize(t, t.space(), workers=1, out=tmp_path / "r", **KW)
+    with pytest.raises(RunError, match="different"):
+        optimize(t, t.space(), workers=1, out=tmp_path / "r", resume=True, **{**KW, "avg": 2})
+    with pytest.raises(RunError, match="no checkpoint"):
+        optimize(t, t.space(), workers=1, out=tmp_path / "empty", resume=True, **KW)
+
+
+def test_nan_and_raising_fitness_are_survived(tmp_path, capsys):
+    task = NoisyQuadratic(nan_every=7, raise_every=11)
+    res = optimize(task, task.space(), algo="cma", workers=1, out=tmp_path / "r", **KW)
+    s = res.summary
+    assert s["evaluations"] == 600 and s["final"] is not None
+    assert s["failed_evaluations"] > 30
+    recs = _search_records(tmp_path / "r")
+    bad = [r for r in recs if "error" in r]
+    assert bad and all(r["fitness"] == task.penalty for r in bad)
+    assert any("RuntimeError: injected failure" in r["error"] for r in bad)
+    assert any("non-finite" in r["error"] for r in bad)
+    assert all(np.isfinite(r["fitness"]) for r in recs)
+
+
+class BlowsUp(NoisyQuadratic):
+    def evaluate(self, values, seed):
+        ev = super().evaluate(values, seed)
+        if seed % 5 == 0:
+            ev.fitness = 1e12
+        return ev
+
+
+def test_blown_up_simulation_is_a_penalty():
+    task = BlowsUp()
+    res = optimize(task, task.space(), workers=1, **KW)
+    assert res.summary["failed_evaluations"] > 0
+    assert res.summary["final"]["mean"] < 0
+
+
+def test_serial_process_pool_and_dask_agree():
+    task = NoisyQuadratic(n=3)
+    kw = dict(budget=240, popsize=8, avg=3, seed=5, algo="cma")
+    serial = optimize(task, task.space(), workers=1, **kw)
+    with make_executor(2) as pool:
+        pooled = optimize(task, task.space(), executor=pool, **kw)
+    _same(serial, pooled)
+    pytest.importorskip("distributed")
+    with make_executor(dask_local=2) as dask:
+        dasked = optimize(task, task.space(), executor=dask, **kw)
+    _same(serial, dasked)
+    assert "LocalCluster" in dasked.summary["executor"]
+
+
+def test_any_concurrent_futures_executor_works():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from skilldsl.optimize import ExecutorHandle
+    task = NoisyQuadratic(n=3)
+    kw = dict(budget=240, popsize=8, avg=3, seed=5, algo="ga")
+    serial = optimize(task, task.space(), workers=1, **kw)
+    with ExecutorHandle(ThreadPoolExecutor(3), 3, "threads") as h:
+        threaded = optimize(task, task.space(), executor=h, **kw)
+    _same(serial, threaded)
