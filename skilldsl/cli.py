@@ -11,6 +11,7 @@ import sys
 # Each entry: a module under skilldsl.commands exposing register(subparsers).
 COMMAND_MODULES = [
     "lang",       # lint, params, compile, fmt
+    "sim",        # sim, render, view
 ]
 
 

@@ -122,5 +122,5 @@ class Executor:
         unstable = not np.isfinite(d.qpos).all() or abs(pos[2]) > 50
         feet = d.sensordata[sim.touch_adr].copy()
         sat = bool(np.any(np.abs(d.actuator_force[sim.act_ids]) >= 0.999 * self.max_torque))
-        fallen, lying, direction = self.falls.update(self.time, pos[2], pitch, roll)
+        fallen, lying, direction = self.falls.update(self.time, pos[2], pitch, roll, bool(R[2, 0] < 0))
         return CycleState(self.time, pos, yaw, pitch, roll, feet, sat, fallen, lying, direction, unstable)

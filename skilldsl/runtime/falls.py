@@ -36,19 +36,23 @@ class FallDetector:
         self.direction: str | None = None
         self.times: list[float] = []
 
-    def update(self, t: float, z: float, pitch: float, roll: float) -> tuple[bool, bool, str | None]:
-        """(fell now, lying, direction) after a cycle ending at time t."""
+    def update(self, t: float, z: float, pitch: float, roll: float, nose_down: bool | None = None) -> tuple[bool, bool, str | None]:
+        """(fell now, lying, direction) after a cycle ending at time t. `nose_down`: the torso's
+        forward axis points below the horizon (decides front/back; else the sign of pitch)."""
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, math.cos(pitch) * math.cos(roll)))))
         if not self.lying:
             if z < FALL_HEIGHT * self.standing_z or tilt > FALL_TILT_DEG:
                 self.lying = True
-                self.direction = "front" if pitch >= 0 else "back"
+                front = nose_down if nose_down is not None else pitch >= 0
+                self.direction = "front" if front else "back"
                 self.times.append(t)
                 return True, True, self.direction
             return False, False, None
         if z > UP_HEIGHT * self.standing_z and tilt < UP_TILT_DEG:
             self.lying = False
             self.direction = None
+        elif nose_down is not None:
+            self.direction = "front" if nose_down else "back"    # it may have rolled over
         return False, self.lying, self.direction
 
     @staticmethod

@@ -1,0 +1,184 @@
+"""sim, render, view: skills on the simulated robot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from ..diagnostics import Severity, render_all
+
+
+def _fail(msg: str, code: int = 2) -> int:
+    print(f"skilldsl: {msg}", file=sys.stderr)
+    return code
+
+
+def _load(args):
+    """(skills, None) or (None, exit code) after printing what went wrong."""
+    from ..robot import ProfileError
+    from ..sim.load import skills_for_run
+    path = Path(args.file)
+    if not path.is_file():
+        return None, _fail(f"{path}: no such file")
+    try:
+        skills, diags = skills_for_run(path, args.params or (), args.robot_type)
+    except ProfileError as exc:
+        return None, _fail(str(exc))
+    errors = [d for d in diags if d.severity is Severity.ERROR]
+    if errors:
+        print(render_all(diags), file=sys.stderr)
+        return None, 1
+    if args.skill is None:
+        own = [n for n in skills if n not in ("Stand", "GetUp_Front", "GetUp_Back")] or list(skills)
+        if len(own) != 1:
+            return None, _fail(f"{path} holds several skills; name one with --skill ({', '.join(sorted(skills))})")
+        args.skill = own[0]
+    if args.skill not in skills:
+        from ..diagnostics import did_you_mean
+        hint = did_you_mean(args.skill, list(skills))
+        return None, _fail(f"{path}: no skill '{args.skill}'{(' ' + hint) if hint else ''} (skills: {', '.join(sorted(skills))})")
+    return skills, None
+
+
+def _plan(skills, name: str, seconds: float | None, lead_in: float):
+    sk = skills[name]
+    if seconds is None:
+        seconds = 15.0 if sk.loop else sk.duration + 1.0
+    plan = []
+    if name != "Stand" and "Stand" in skills and lead_in > 0:
+        plan.append(("Stand", lead_in))
+    plan.append((name, seconds))
+    return plan
+
+
+def _simulator(args):
+    from ..sim import Simulator
+    return Simulator(robot_type=args.robot_type, noise=not args.no_noise, timestep=args.timestep)
+
+
+def cmd_sim(args) -> int:
+    skills, code = _load(args)
+    if skills is None:
+        return code
+    if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
+        return _fail(f"--seconds must be a positive number, not {args.seconds}")
+    plan = _plan(skills, args.skill, args.seconds, args.lead_in)
+    sim = _simulator(args)
+    ball = None
+    if args.ball is not None:
+        ball = tuple(args.ball)
+    start = {"front": "front", "back": "back"}.get(args.start)
+    try:
+        res = sim.run(skills, plan, args.seed, recover=not args.no_recover, ball=ball, start=start)
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    if args.format == "json":
+        out = {"skill": args.skill, "seed": args.seed, "robot_type": args.robot_type, "noise": not args.no_noise}
+        out.update(res.to_json())
+        out["plan"] = [list(p) for p in plan]
+        print(json.dumps(out, indent=2))
+    else:
+        speed = res.speed
+        ratio = res.sim_seconds / res.wall_seconds if res.wall_seconds > 0 else float("inf")
+        print(f"{args.skill} on nao type {args.robot_type}, seed {args.seed}, noise {'off' if args.no_noise else 'on'}; "
+              f"plan {', '.join(f'{n} {s:g}s' for n, s in plan)}")
+        print(f"  displacement  forward {res.forward_m:+.3f} m   lateral {res.lateral_m:+.3f} m   "
+              f"over {res.measured_seconds:.2f} s")
+        print(f"  speed         {speed:+.3f} m/s forward   turn {res.turn_deg:+.1f} deg "
+              f"({res.turn_deg / res.measured_seconds if res.measured_seconds else 0:+.1f} deg/s)")
+        falls = ", ".join(f"{t:.2f} s" for t in res.falls) or "none"
+        print(f"  falls         {falls}" + (f" (recovered {res.recovered})" if res.falls else ""))
+        print(f"  torso pitch   mean {res.pitch_mean_deg:+.1f}, peak {res.pitch_peak_deg:.1f} deg;  "
+              f"roll mean {res.roll_mean_deg:+.1f}, peak {res.roll_peak_deg:.1f} deg")
+        print(f"  flight        {100 * res.flight_fraction:.1f}% of cycles   lateral drift {res.lateral_drift_m:.3f} m   "
+              f"torque saturation {res.saturation_s:.2f} s")
+        if res.ball_displacement is not None:
+            print(f"  ball          moved ({res.ball_displacement[0]:+.2f}, {res.ball_displacement[1]:+.2f}) m")
+        print(f"  time          {res.sim_seconds:.2f} s simulated in {res.wall_seconds:.2f} s wall ({ratio:.0f}x real time)")
+        if res.unstable:
+            print("  warning: the physics diverged (NaN); the run stopped there", file=sys.stderr)
+    return 0
+
+
+def cmd_render(args) -> int:
+    skills, code = _load(args)
+    if skills is None:
+        return code
+    out = Path(args.output)
+    suffix = out.suffix.lower()
+    if suffix not in (".png", ".gif", ".mp4"):
+        return _fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
+    from ..sim import render as R
+    try:
+        sim = _simulator(args)
+        if suffix == ".png" and args.at is None:
+            R.contact_sheet(sim, skills[args.skill], out, width=args.width, height=args.height)
+            print(f"wrote {out} (one image per keyframe of {args.skill})")
+        elif suffix == ".png":
+            plan = _plan(skills, args.skill, args.at, args.lead_in)
+            R.snapshot(sim, skills, plan, args.seed, out, width=args.width, height=args.height)
+            print(f"wrote {out} ({args.skill} at {args.at:g} s)")
+        else:
+            plan = _plan(skills, args.skill, args.seconds, args.lead_in)
+            n = R.video(sim, skills, plan, args.seed, out, fps=args.fps, width=args.width, height=args.height)
+            print(f"wrote {out} ({n} frames)")
+    except R.RenderError as exc:
+        return _fail(str(exc))
+    except KeyboardInterrupt:
+        return _fail("interrupted", 130)
+    return 0
+
+
+def cmd_view(args) -> int:
+    skills, code = _load(args)
+    if skills is None:
+        return code
+    from ..sim import render as R
+    plan = _plan(skills, args.skill, args.seconds, args.lead_in)
+    try:
+        R.view(_simulator(args), skills, plan, args.seed)
+    except R.RenderError as exc:
+        return _fail(str(exc))
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="SKILLFILE")
+    p.add_argument("--skill", metavar="NAME", help="the skill to run (needed when the file has several)")
+    p.add_argument("--params", action="append", metavar="P", help="parameter file (TOML or UT tab form); repeatable")
+    p.add_argument("--robot-type", type=int, default=0, choices=range(5), metavar="T", help="robot type 0-4 (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.add_argument("--no-noise", action="store_true", help="no actuation noise, no initial-pose perturbation")
+    p.add_argument("--timestep", type=float, default=0.002, help="physics timestep in s (default 0.002)")
+    p.add_argument("--lead-in", type=float, default=0.5, metavar="S", help="seconds of Stand before the skill (default 0.5)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sim", help="run a skill on the simulated robot and print what it did")
+    _common(p)
+    p.add_argument("--seconds", type=float, metavar="S", help="how long (default: 15 s for LOOP skills, one pass + 1 s otherwise)")
+    p.add_argument("--no-recover", action="store_true", help="stop at a fall instead of getting up")
+    p.add_argument("--ball", type=float, nargs=2, metavar=("X", "Y"), help="place the ball at (X, Y) m")
+    p.add_argument("--start", choices=("stand", "front", "back"), default="stand", help="start standing or lying down")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.set_defaults(func=cmd_sim)
+
+    p = sub.add_parser("render", help="draw a skill: keyframe contact sheet (.png) or a video of a run (.gif, .mp4)")
+    _common(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT")
+    p.add_argument("--seconds", type=float, metavar="S", help="video length (default as for sim)")
+    p.add_argument("--at", type=float, metavar="S", help="for .png: a snapshot of the run at S seconds instead of the contact sheet")
+    p.add_argument("--fps", type=int, default=25)
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("view", help="run a skill in MuJoCo's interactive viewer (needs a display)")
+    _common(p)
+    p.add_argument("--seconds", type=float, metavar="S")
+    p.set_defaults(func=cmd_view)
