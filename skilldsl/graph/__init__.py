@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import lang as _lang  # noqa: F401  (skilldsl.lang before skilldsl.diagnostics: import cycle)
 from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump
 from .load import library_skills, load_agent, load_agent_text
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode

@@ -15,7 +15,9 @@ from __future__ import annotations
 from ..diagnostics import Diagnostic, error, warning
 from .model import AgentGraph
 
-DEFAULT_MAX_JUMP_DEG = 30.0
+# The library's own walks move a knee 40 deg between consecutive keyframes; 50 flags transitions
+# that jump further than any library skill moves inside itself.
+DEFAULT_MAX_JUMP_DEG = 50.0
 
 
 def check(agent: AgentGraph, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG) -> list[Diagnostic]:
@@ -45,6 +47,8 @@ def check_reachability(agent: AgentGraph) -> list[Diagnostic]:
     reach = nx.descendants(g, init) | {init}
     back = nx.ancestors(g, init) | {init}
     for n, node in agent.nodes.items():
+        if node.loaded is None:
+            continue          # unknown skill: reported as G101
         if n not in reach:
             preds = agent.predecessors(n)
             hint = (f"it is entered only from {', '.join(preds)}, themselves unreachable" if preds
@@ -52,6 +56,8 @@ def check_reachability(agent: AgentGraph) -> list[Diagnostic]:
             out.append(_diag(agent, error, "G110", f"skill '{n}' cannot be reached from INITIAL {init}",
                              node.span, hint))
     for n, node in agent.nodes.items():
+        if node.loaded is None:
+            continue
         one_shot_dead_end = node.loop is False and g.out_degree(n) == 0
         if one_shot_dead_end:
             out.append(_diag(agent, error, "G112",
@@ -146,6 +152,8 @@ def check_mirrored_edges(agent: AgentGraph) -> list[Diagnostic]:
     out = []
     for (a, b), e in agent.edges.items():
         if a not in m and b not in m:
+            continue
+        if agent.nodes[a].loaded is None or agent.nodes[b].loaded is None:
             continue
         ma, mb = m.get(a, a), m.get(b, b)
         if (ma, mb) not in agent.edges:

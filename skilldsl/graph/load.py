@@ -10,7 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..diagnostics import did_you_mean, error, warning
-from ..lang.span import Span
+from ..span import Span
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode
 from .parser import AgentDecl, Alias, EdgeStmt, Initial, Require, Use, parse_agent_text
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..lang.span import Span
+from ..span import Span
 from .parser import AgentFile, Require
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from ..diagnostics import Diagnostic, error
-from ..lang.span import Span
+from ..span import Span
 
 
 @dataclass(frozen=True)

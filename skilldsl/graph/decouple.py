@@ -1,0 +1,156 @@
+"""Decoupling (the paper, Section 4): give a skill a twin that runs the same template with its
+own parameters, entered from and left to the original only.
+
+    skilldsl decouple A1.agent WalkFront_S --fast WalkFront_F -o A2.agent
+
+adds to the agent, as text (comments and layout of the rest are kept):
+
+    SKILL WalkFront_F = WalkFront_S WITH "walk_front_f.toml"   # after the last SKILL line
+    WalkFront_S -> ..., WalkFront_F                             # appended to WalkFront_S's first '->' line
+    WalkFront_F -> WalkFront_S, WalkFront_F                     # the line after it
+    REQUIRE WalkFront_F ONLY_VIA WalkFront_S                    # after the last REQUIRE line
+
+and writes walk_front_f.toml: a copy of WalkFront_S's current values (its template's defaults
+overridden by its own parameter file, if it has one).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..diagnostics import Diagnostic, did_you_mean, error, has_errors
+from .model import AgentGraph
+from .parser import Alias, EdgeStmt, Initial, Require, Use, AgentDecl
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+_KEYWORDS = {"AGENT", "USE", "INITIAL", "SKILL", "WITH", "REQUIRE", "FROM", "ONLY_VIA", "ANYTIME", "AT_END"}
+
+
+def params_file_name(name: str) -> str:
+    """WalkFront_F -> walk_front_f.toml"""
+    snake = re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
+    return re.sub(r"_+", "_", snake).strip("_") + ".toml"
+
+
+@dataclass
+class Decoupled:
+    text: str | None                       # the rewritten agent file (None on errors)
+    values: dict[str, float] = field(default_factory=dict)   # the fast skill's parameter values
+    params_with: str = ""                  # the path written after WITH
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.text is not None and not has_errors(self.diagnostics)
+
+
+def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | None = None) -> Decoupled:
+    """The rewritten text of `agent` with `fast` decoupled from `skill` (nothing written)."""
+    af = agent.file
+    params_with = params_with or params_file_name(fast)
+    syntax = [d for d in agent.diagnostics if d.code in ("G001", "G002")]
+    if syntax:
+        return Decoupled(None, diagnostics=syntax + [error("G180", f"cannot decouple: {agent.path} does not parse")])
+    diags = []
+    node = agent.nodes.get(skill)
+    if node is None or node.loaded is None:
+        diags.append(error("G101", f"unknown skill '{skill}' in agent {agent.name}", None,
+                           did_you_mean(skill, agent.nodes) or f"skills: {', '.join(agent.nodes)}"))
+    if not _NAME.match(fast) or fast.upper() in _KEYWORDS:
+        diags.append(error("G180", f"'{fast}' is not a skill name (letters, digits and _; not a keyword)"))
+    elif fast in agent.nodes or fast in agent.loaded:
+        n = agent.nodes.get(fast)
+        diags.append(error("G102", f"'{fast}' is already a skill of agent {agent.name}", n.span if n else None,
+                           None, af.source_line(n.span) if n else None))
+    if diags:
+        return Decoupled(None, diagnostics=diags)
+    tmpl = node.loaded.template
+    if tmpl is None:
+        return Decoupled(None, diagnostics=[error("G180", f"'{skill}' has no template to copy (only compiled numbers)")])
+    values = dict(zip(tmpl.params.names, (float(v) for v in tmpl.params.vector(node.params))))
+
+    nl = "\r\n" if "\r\n" in af.text else "\n"
+    lines = af.text.splitlines()
+    stmts = af.statements
+    inline: dict[int, tuple[int, str]] = {}           # line -> (0-based column, text inserted)
+    inserts: list[tuple[int, str]] = []               # (after line, 0 = at the top; text)
+
+    def last_line(types) -> int:
+        return max((s.span.line for s in stmts if isinstance(s, types)), default=0)
+
+    after = last_line(Alias) or last_line(Initial) or last_line(Use) or last_line(AgentDecl)
+    inserts.append((after, f'SKILL {fast} = {node.template} WITH "{params_with}"'))
+    home = next((s for s in stmts if isinstance(s, EdgeStmt) and s.src.text == skill and not s.both
+                 and not s.anytime), None)
+    if home is not None:
+        last = home.targets[-1].span
+        inline[home.span.line] = (last.end_column - 1, f", {fast}")
+        inserts.append((home.span.line, f"{fast} -> {skill}, {fast}"))
+    else:
+        where = max((s.span.line for s in stmts if isinstance(s, EdgeStmt)), default=len(lines))
+        inserts.append((where, f"{skill} -> {fast}"))
+        inserts.append((where, f"{fast} -> {skill}, {fast}"))
+    rule_line = last_line(Require)
+    rule = f"REQUIRE {fast} ONLY_VIA {skill}"
+    if rule_line:
+        inserts.append((rule_line, rule))
+    else:
+        inserts.append((len(lines), ""))
+        inserts.append((len(lines), rule))
+
+    for ln, (col, text) in inline.items():
+        line = lines[ln - 1]
+        lines[ln - 1] = line[:col] + text + line[col:]
+    # apply from the bottom up; inserts after the same line keep their order
+    for i, (ln, text) in sorted(enumerate(inserts), key=lambda t: (-t[1][0], -t[0])):
+        lines.insert(ln, text)
+    return Decoupled(nl.join(lines) + nl, values, params_with)
+
+
+def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path | None = None,
+             params: str | Path | None = None, force: bool = False, write: bool = True) -> Decoupled:
+    """Decouple `fast` from `skill` in the agent file: writes the parameter file (next to `out`,
+    or to `params`) and, when `out` is given, the new agent file. Returns what it did."""
+    from ..lang.paramfile import write_params_toml
+    from .load import load_agent
+
+    src = Path(agent_path)
+    agent = load_agent(src)
+    dest_dir = Path(out).parent if out is not None else src.parent
+    ppath = Path(params) if params is not None else dest_dir / params_file_name(fast)
+    with_path = os.path.relpath(ppath, dest_dir).replace(os.sep, "/")
+    res = decouple_text(agent, skill, fast, with_path)
+    if not res.ok or not write:
+        return res
+    targets = [ppath] + ([Path(out)] if out is not None else [])
+    for t in targets:
+        if t.exists() and not force and not (out is not None and t.resolve() == src.resolve()):
+            res.diagnostics.append(error("G181", f"{t} exists; not overwriting it", None, "pass --force to replace it"))
+            res.text = None
+            return res
+    try:
+        write_params_toml(ppath, res.values,
+                          header=f"{fast}: decoupled from {skill} of agent {agent.name} "
+                                 f"(a copy of its current values; optimise it on its own)")
+        if out is not None:
+            _atomic_write(Path(out), res.text)
+    except OSError as exc:
+        res.diagnostics.append(error("G182", f"cannot write {exc.filename or ''}: {exc.strerror}"))
+        res.text = None
+    return res
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    import tempfile
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
