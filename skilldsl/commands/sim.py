@@ -104,6 +104,8 @@ def cmd_sim(args) -> int:
 
 
 def cmd_render(args) -> int:
+    import os
+    os.environ.setdefault("MUJOCO_GL", "egl")     # before mujoco is imported: offscreen by default
     skills, code = _load(args)
     if skills is None:
         return code

@@ -123,7 +123,7 @@ class ModelInfo:
 
 
 def _f(x: float) -> str:
-    return f"{x:.6g}"
+    return f"{x:.10g}"
 
 
 def _vec(v) -> str:
