@@ -12,6 +12,7 @@ import sys
 COMMAND_MODULES = [
     "lang",       # lint, params, compile, fmt
     "sim",        # sim, render, view
+    "graph",      # graph check/render/route, decouple
 ]
 
 

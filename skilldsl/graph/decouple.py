@@ -47,8 +47,11 @@ class Decoupled:
         return self.text is not None and not has_errors(self.diagnostics)
 
 
-def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | None = None) -> Decoupled:
-    """The rewritten text of `agent` with `fast` decoupled from `skill` (nothing written)."""
+def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | None = None,
+                  rebase: tuple[Path, Path] | None = None) -> Decoupled:
+    """The rewritten text of `agent` with `fast` decoupled from `skill` (nothing written).
+    `rebase` (from_dir, to_dir): the new file lives elsewhere, so relative paths in USE and WITH
+    strings are rewritten to point at the same files from to_dir."""
     af = agent.file
     params_with = params_with or params_file_name(fast)
     syntax = [d for d in agent.diagnostics if d.code in ("G001", "G002")]
@@ -75,7 +78,7 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
     nl = "\r\n" if "\r\n" in af.text else "\n"
     lines = af.text.splitlines()
     stmts = af.statements
-    inline: dict[int, tuple[int, str]] = {}           # line -> (0-based column, text inserted)
+    inline: dict[int, list[tuple[int, int, str]]] = {}   # line -> [(start, end) 0-based columns replaced by text]
     inserts: list[tuple[int, str]] = []               # (after line, 0 = at the top; text)
 
     def last_line(types) -> int:
@@ -87,7 +90,7 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
                  and not s.anytime), None)
     if home is not None:
         last = home.targets[-1].span
-        inline[home.span.line] = (last.end_column - 1, f", {fast}")
+        inline.setdefault(home.span.line, []).append((last.end_column - 1, last.end_column - 1, f", {fast}"))
         inserts.append((home.span.line, f"{fast} -> {skill}, {fast}"))
     else:
         where = max((s.span.line for s in stmts if isinstance(s, EdgeStmt)), default=len(lines))
@@ -101,9 +104,19 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
         inserts.append((len(lines), ""))
         inserts.append((len(lines), rule))
 
-    for ln, (col, text) in inline.items():
+    if rebase is not None and Path(rebase[0]).resolve() != Path(rebase[1]).resolve():
+        strings = [(it.value, it.span) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
+        strings += [(st.params, st.params_span) for st in stmts if isinstance(st, Alias) and st.params is not None]
+        for value, span in strings:
+            if Path(value).is_absolute():
+                continue
+            new = os.path.relpath(Path(rebase[0]).resolve() / value, Path(rebase[1]).resolve()).replace(os.sep, "/")
+            inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
+    for ln, edits in inline.items():
         line = lines[ln - 1]
-        lines[ln - 1] = line[:col] + text + line[col:]
+        for start, end, text in sorted(edits, reverse=True):
+            line = line[:start] + text + line[end:]
+        lines[ln - 1] = line
     # apply from the bottom up; inserts after the same line keep their order
     for i, (ln, text) in sorted(enumerate(inserts), key=lambda t: (-t[1][0], -t[0])):
         lines.insert(ln, text)
@@ -122,7 +135,7 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     dest_dir = Path(out).parent if out is not None else src.parent
     ppath = Path(params) if params is not None else dest_dir / params_file_name(fast)
     with_path = os.path.relpath(ppath, dest_dir).replace(os.sep, "/")
-    res = decouple_text(agent, skill, fast, with_path)
+    res = decouple_text(agent, skill, fast, with_path, rebase=(src.parent, dest_dir))
     if not res.ok or not write:
         return res
     targets = [ppath] + ([Path(out)] if out is not None else [])

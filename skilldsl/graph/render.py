@@ -1,0 +1,272 @@
+"""Drawings of an agent graph from jinja2 templates (skilldsl/graph/templates/):
+DOT, Mermaid, SVG (through Graphviz's `dot`), a self-contained HTML page, a Markdown table.
+
+The initial skill is marked (double border, a start dot), skills with their own (optimised)
+parameter set have a thick border as in the paper's Figure 4, LOOP skills have rounded corners,
+ANYTIME transitions are dashed, and a mirrored pair shares a colour and a dotted "mirror" line.
+Edges can carry numbers from a results file (`load_stats`, schema in docs/agents.md).
+"""
+
+from __future__ import annotations
+
+import html as _html
+import json
+import math
+import shutil
+import subprocess
+from functools import lru_cache
+from pathlib import Path
+
+from ..diagnostics import Diagnostic, error, warning
+from .model import AgentGraph
+
+FORMATS = ("dot", "mermaid", "svg", "html", "md")
+PAIR_COLORS = ["#cfe2ff", "#ffe5b4", "#d5f5d5", "#f7d6e6", "#e6dcf7", "#fff3b0"]
+INSTALL_DOT = ("Graphviz's `dot` is not installed (needed for --format svg): install it with "
+               "`apt-get install graphviz` (Debian/Ubuntu), `brew install graphviz` (macOS) or "
+               "`conda install graphviz`; or use --format html, mermaid or dot")
+
+
+class RenderError(Exception):
+    def __init__(self, diagnostic: Diagnostic):
+        super().__init__(diagnostic.message)
+        self.diagnostic = diagnostic
+
+
+@lru_cache(maxsize=1)
+def _env():
+    import jinja2
+    return jinja2.Environment(loader=jinja2.PackageLoader("skilldsl.graph", "templates"),
+                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
+                              autoescape=False, undefined=jinja2.StrictUndefined)
+
+
+# ---------------------------------------------------------------------------------------------
+# stats
+
+def load_stats(path: str | Path, agent: AgentGraph | None = None) -> tuple[dict, list[Diagnostic]]:
+    """{(from, to): {"count", "falls", "fall_rate", "label"}} from a transition-stats JSON file:
+
+        {"agent": "A2",                                   # optional
+         "transitions": [{"from": "Stand", "to": "WalkFront_S", "count": 412,
+                          "falls": 3, "fall_rate": 0.0073, "label": "..."}]}   # all but from/to optional
+    """
+    p = Path(path)
+    try:
+        raw = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        return {}, [error("G170", f"cannot read stats file {p}: {getattr(exc, 'strerror', None) or exc}")]
+    except json.JSONDecodeError as exc:
+        from ..span import Span
+        return {}, [error("G170", f"stats file {p} is not JSON: {exc.msg}", Span(str(p), exc.lineno, exc.colno))]
+    rows = raw.get("transitions") if isinstance(raw, dict) else None
+    if not isinstance(rows, list):
+        return {}, [error("G170", f"stats file {p}: expected an object with a \"transitions\" list",
+                          None, "see docs/agents.md, 'Numbers on edges'")]
+    out, diags = {}, []
+    if agent is not None and isinstance(raw.get("agent"), str) and raw["agent"] != agent.name:
+        diags.append(warning("G171", f"stats file {p} is for agent {raw['agent']}, not {agent.name}"))
+    for i, row in enumerate(rows):
+        if not isinstance(row, dict) or not isinstance(row.get("from"), str) or not isinstance(row.get("to"), str):
+            diags.append(error("G170", f"stats file {p}: transitions[{i}] needs string \"from\" and \"to\""))
+            continue
+        key = (row["from"], row["to"])
+        entry = {}
+        for k in ("count", "falls", "fall_rate"):
+            v = row.get(k)
+            if v is None:
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                diags.append(error("G170", f"stats file {p}: transitions[{i}].{k} is not a number: {v!r}"))
+                continue
+            entry[k] = v
+        if "fall_rate" not in entry and entry.get("count") and "falls" in entry:
+            entry["fall_rate"] = entry["falls"] / entry["count"]
+        if isinstance(row.get("label"), str):
+            entry["label"] = row["label"]
+        if agent is not None and key not in agent.edges:
+            diags.append(warning("G171", f"stats file {p}: {key[0]} -> {key[1]} is not a transition of {agent.name}"))
+            continue
+        out[key] = entry
+    return out, diags
+
+
+def _edge_label(entry: dict | None) -> str:
+    if not entry:
+        return ""
+    if "label" in entry:
+        return entry["label"]
+    parts = []
+    if "count" in entry:
+        parts.append(f"{entry['count']:g}")
+    if "fall_rate" in entry:
+        parts.append(f"{100 * entry['fall_rate']:.1f}% falls")
+    elif "falls" in entry:
+        parts.append(f"{entry['falls']:g} falls")
+    return " / ".join(parts)
+
+
+# ---------------------------------------------------------------------------------------------
+# context
+
+def _rule_text(agent: AgentGraph, rule) -> str:
+    return " ".join((agent.file.source_line(rule.span) or "").split("#", 1)[0].split())
+
+
+def context(agent: AgentGraph, stats: dict | None = None) -> dict:
+    stats = stats or {}
+    pairs = agent.mirror_pairs()
+    partner = agent.mirror_map()
+    color = {}
+    for i, (a, b) in enumerate(pairs):
+        color[a] = color[b] = PAIR_COLORS[i % len(PAIR_COLORS)]
+    ids = {n: f"s{i}_{''.join(c if c.isalnum() else '_' for c in n)}" for i, n in enumerate(agent.nodes)}
+    nodes = []
+    for n, node in agent.nodes.items():
+        succ = agent.successors(n)
+        pred = agent.predecessors(n)
+        label = n if not node.is_alias else f"{n}\n(= {node.template})"
+        tip = []
+        if node.own_params:
+            tip.append(f"own parameters: {node.params_file.name}")
+        nodes.append({
+            "name": n, "label": label, "mlabel": n if not node.is_alias else f"{n}<br/>(= {node.template})",
+            "loop": node.loop, "own": node.own_params, "initial": n == agent.initial, "known": node.loaded is not None,
+            "alias": node.is_alias, "template": node.template, "partner": partner.get(n),
+            "params_file": node.params_file.name if node.params_file else None,
+            "color": color.get(n, "#ffffff"), "tooltip": "; ".join(tip),
+            "succ_md": ", ".join(succ) or "—", "pred_md": ", ".join(pred) or "—",
+            "succ_html": _html.escape(", ".join(succ)) or "&mdash;", "pred_html": _html.escape(", ".join(pred)) or "&mdash;",
+            "self_loop": (n, n) in agent.edges, "w": 16 + 7.2 * len(n),
+        })
+    edges = []
+    max_count = max((s.get("count", 0) for s in stats.values()), default=0) or 0
+    for (a, b), e in agent.edges.items():
+        st = stats.get((a, b))
+        label = _edge_label(st)
+        attrs = []
+        if e.anytime:
+            attrs.append("style=dashed")
+        if label:
+            attrs.append(f"label={_q(label)}")
+        pen = None
+        if st and max_count and "count" in st:
+            pen = round(1 + 3 * st["count"] / max_count, 2)
+            attrs.append(f"penwidth={pen}")
+        col = None
+        if st and st.get("fall_rate", 0) >= 0.05:
+            col = "#cc0000"
+            attrs.append(f'color="{col}"')
+        edges.append({"src": a, "dst": b, "anytime": e.anytime, "label": label, "penwidth": pen, "color": col,
+                      "fires": agent.fires(a, b), "dot_attrs": ", ".join(attrs), "merged": False})
+    # a two-way pair of plain transitions is drawn once, with arrows at both ends (DOT)
+    plain = {(e["src"], e["dst"]): e for e in edges if not e["dot_attrs"] and e["src"] != e["dst"]}
+    for (a, b), e in plain.items():
+        back = plain.get((b, a))
+        if back is not None and not back.get("merged") and not e.get("merged"):
+            e["dot_attrs"] = "dir=both"
+            back["merged"] = True
+    legend = ("Double border: INITIAL skill. Thick border: the skill has its own (optimised) parameter set. "
+              "Rounded: LOOP skill; square: one-shot. Dashed arrow: may fire ANYTIME (else at the end of the "
+              "skill's cycle, or when a one-shot skill finishes). Same colour and a dotted line: a mirrored pair.")
+    stats_note = ("Edge labels: transitions counted / fall rate, from the stats file (red: 5% falls or more)."
+                  if stats else "")
+    return {"agent": agent, "nodes": nodes, "edges": edges, "pairs": pairs, "initial": agent.initial,
+            "ids": ids, "own": [ids[n["name"]] for n in nodes if n["own"]],
+            "unknown": [ids[n["name"]] for n in nodes if not n["known"]],
+            "rules": [_rule_text(agent, r) for r in agent.rules], "legend": legend, "stats_note": stats_note,
+            "q": _q}
+
+
+def _q(s: str) -> str:
+    """A DOT quoted string."""
+    return '"' + str(s).replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+# ---------------------------------------------------------------------------------------------
+# formats
+
+def to_dot(agent: AgentGraph, stats: dict | None = None) -> str:
+    return _env().get_template("dot.j2").render(**context(agent, stats))
+
+
+def to_mermaid(agent: AgentGraph, stats: dict | None = None) -> str:
+    return _env().get_template("mermaid.j2").render(**context(agent, stats))
+
+
+def to_markdown(agent: AgentGraph, stats: dict | None = None) -> str:
+    ctx = context(agent, stats)
+    return _env().get_template("md.j2").render(mermaid=to_mermaid(agent, stats).rstrip("\n"), **ctx)
+
+
+def dot_available() -> str | None:
+    return shutil.which("dot")
+
+
+def to_svg(agent: AgentGraph, stats: dict | None = None, *, dot: str | None = None) -> str:
+    """SVG through Graphviz's `dot`; raises RenderError (G175) with install advice when missing."""
+    exe = dot or dot_available()
+    if not exe:
+        raise RenderError(error("G175", INSTALL_DOT))
+    try:
+        res = subprocess.run([exe, "-Tsvg"], input=to_dot(agent, stats), capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise RenderError(error("G176", f"running {exe} failed: {exc}")) from None
+    if res.returncode != 0:
+        raise RenderError(error("G176", f"{exe} -Tsvg failed: {res.stderr.strip()[:500]}"))
+    return res.stdout
+
+
+def fallback_svg(agent: AgentGraph, stats: dict | None = None) -> str:
+    """A plain SVG drawing without Graphviz: skills on a circle, straight arrows."""
+    ctx = context(agent, stats)
+    n = max(len(ctx["nodes"]), 1)
+    wmax = max((x["w"] for x in ctx["nodes"]), default=60)
+    radius = max(140.0, n * (wmax + 10) / (2 * math.pi))
+    size = int(2 * radius + wmax + 60)
+    c = size / 2
+    order = [x["name"] for x in ctx["nodes"]]
+    if agent.initial in order:
+        order.remove(agent.initial)
+        order.insert(0, agent.initial)
+    pos = {}
+    for i, name in enumerate(order):
+        t = 2 * math.pi * i / n - math.pi / 2
+        pos[name] = (round(c + radius * math.cos(t), 1), round(c + radius * math.sin(t), 1))
+    half = {x["name"]: x["w"] / 2 for x in ctx["nodes"]}
+    for e in ctx["edges"]:
+        (x0, y0), (x1, y1) = pos[e["src"]], pos[e["dst"]]
+        dx, dy = x1 - x0, y1 - y0
+        d = math.hypot(dx, dy) or 1.0
+        ux, uy = dx / d, dy / d
+        off = 5 if (e["dst"], e["src"]) in agent.edges else 0    # two-way: side by side
+        px, py = -uy * off, ux * off
+
+        def clip(w, h):   # distance from a box centre to its border along (ux, uy)
+            return min(w / max(abs(ux), 1e-9), h / max(abs(uy), 1e-9))
+        s0, s1 = clip(half[e["src"]], 14), clip(half[e["dst"]], 14) + 2
+        ax, ay = x0 + ux * s0 + px, y0 + uy * s0 + py
+        bx, by = x1 - ux * s1 + px, y1 - uy * s1 + py
+        e["path"] = f"M {ax:.1f} {ay:.1f} L {bx:.1f} {by:.1f}"
+        e["lx"], e["ly"] = round((ax + bx) / 2 + px, 1), round((ay + by) / 2 + py, 1)
+    return _env().get_template("fallback_svg.j2").render(size=size, pos=pos, **ctx)
+
+
+def to_html(agent: AgentGraph, stats: dict | None = None) -> str:
+    """A self-contained page: the drawing (Graphviz's SVG if `dot` is installed, else a plain
+    built-in layout) inline, the transition table and the rules. No scripts, no links out."""
+    try:
+        svg = to_svg(agent, stats)
+        svg = svg[svg.find("<svg"):] if "<svg" in svg else svg     # drop the XML prolog and DOCTYPE
+    except RenderError:
+        svg = fallback_svg(agent, stats)
+    ctx = context(agent, stats)
+    return _env().get_template("html.j2").render(svg=svg, **ctx)
+
+
+def render(agent: AgentGraph, fmt: str, stats: dict | None = None) -> str:
+    """The drawing as text in one of FORMATS; RenderError for svg without Graphviz."""
+    fn = {"dot": to_dot, "mermaid": to_mermaid, "svg": to_svg, "html": to_html, "md": to_markdown}.get(fmt)
+    if fn is None:
+        raise RenderError(error("G177", f"unknown format '{fmt}' (formats: {', '.join(FORMATS)})"))
+    return fn(agent, stats)
