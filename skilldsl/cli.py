@@ -13,6 +13,7 @@ COMMAND_MODULES = [
     "lang",       # lint, params, compile, fmt
     "sim",        # sim, render, view
     "graph",      # graph check/render/route, decouple
+    "optimize",   # optimize, evaluate, compare-algorithms
 ]
 
 

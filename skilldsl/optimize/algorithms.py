@@ -76,6 +76,7 @@ class CMAES(Algorithm):
     def __init__(self, space, popsize, seed, generations=None, sigma0: float = 1.0):
         super().__init__(space, popsize, seed, generations)
         import cma
+        self.sigma0 = float(sigma0)
         stds = np.clip(space.unit_sigma, 1e-6, None)
         self._rs = np.random.RandomState(int(seed % (2**32 - 1)))
         saved = np.random.get_state()
@@ -110,7 +111,7 @@ class CMAES(Algorithm):
         return np.clip(np.asarray(self.es.result.xfavorite, dtype=float), 0.0, 1.0)
 
     def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "sigma0": 1.0, "stds": "SIGMA"}
+        return {"algo": self.name, "popsize": self.popsize, "sigma0": self.sigma0, "stds": "SIGMA"}
 
 
 class HillClimbing(Algorithm):
@@ -260,9 +261,18 @@ ALGORITHMS: dict[str, type[Algorithm]] = {
 PAPER_CONFIGS = {"cma": (30, 10), "hc": (30, 10), "cem": (100, 5), "ga": (100, 5), "rwg": (1, 5)}
 
 
-def make_algorithm(name: str, space: ParamSpace, popsize: int, seed: int, generations: int | None = None) -> Algorithm:
+def make_algorithm(name: str, space: ParamSpace, popsize: int, seed: int, generations: int | None = None,
+                   sigma0: float = 1.0) -> Algorithm:
+    """`sigma0` scales every step size (CMA-ES's initial sigma in units of SIGMA; the baselines'
+    degree steps): 1.0 is the paper's settings."""
     try:
         cls = ALGORITHMS[name]
     except KeyError:
         raise ValueError(f"unknown algorithm '{name}' (choose from {', '.join(ALGORITHMS)})") from None
-    return cls(space, popsize, seed, generations)
+    if sigma0 == 1.0:
+        return cls(space, popsize, seed, generations)
+    if cls is CMAES:
+        return cls(space, popsize, seed, generations, sigma0=sigma0)
+    key = {"hc": "step_deg", "cem": "sigma_deg", "ga": "bound_deg", "rwg": "sigma_deg"}[name]
+    base = {"step_deg": 10.0, "sigma_deg": 30.0, "bound_deg": 30.0}[key]
+    return cls(space, popsize, seed, generations, **{key: base * sigma0})

@@ -214,7 +214,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              avg: int = 5, seed: int = 0, executor: ExecutorHandle | None = None, workers: int | None = None,
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
-             write_params=None) -> RunResult:
+             write_params=None, sigma0: float = 1.0) -> RunResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C."""
     budget, popsize, avg = int(budget), int(popsize), int(avg)
@@ -230,7 +230,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         raise RunError("the skill has no parameters to optimise (declare some with PARAM)")
     config = {"task": task.describe(), "algo": algo, "budget": budget, "popsize": popsize, "avg": avg,
               "seed": int(seed), "generations": generations, "params": space.to_list(),
-              "reeval_runs": reeval_runs, "format": FORMAT}
+              "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0)}
     rep = progress or _Quiet()
     outdir = Path(out) if out is not None else None
     log = None
@@ -262,7 +262,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
             logpath.write_bytes(b"")
         log = open(logpath, "ab")
     if state is None:
-        algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations)
+        algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations, sigma0=sigma0)
         state = {"config": config, "algo": pickle.dumps(algorithm), "gen": 0, "evals": 0, "curve": [],
                  "seed_eval": None, "partial": {}, "wall": 0.0, "failed": 0, "log_bytes": 0, "phase": "seed"}
     algorithm = pickle.loads(state["algo"])
@@ -398,7 +398,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     summary = {
         "task": task.name, "algo": algo, "budget": budget, "evaluations": state["evals"],
         "generations": state["gen"], "planned_generations": generations, "popsize": popsize, "avg": avg,
-        "seed": int(seed), "executor": handle.description,
+        "seed": int(seed), "sigma0": float(sigma0), "executor": handle.description,
         "seed_fitness": state["seed_eval"], "final": state.get("final"),
         "verdict": verdict(state["final"]) if state.get("final") else "interrupted: no final re-evaluation yet",
         "failed_evaluations": state["failed"], "wall_seconds": time.perf_counter() - t_start,

@@ -1,0 +1,238 @@
+"""Tasks that run skills on the simulated robot: walk_front, walk_back, walk_side, turn, kick.
+
+    task, diags = make_task("walk_front", "library/skills/walk.skill", "WalkFront_S")
+    space = task.space()                       # the skill's parameters (defaults = the seed)
+    task.evaluate(space.mapping(space.defaults), seed=3).fitness   # metres in 15 s
+
+A task holds the *text* of its skill files (not paths), so it pickles small and runs on any
+worker, a Dask cluster node included. Each worker process builds its Simulator and parses the
+files once (a module-level cache keyed by the files' text and the robot), then only compiles the
+candidate's parameters per evaluation. Stand and the get-ups come from the standard library
+unless the skill file defines its own.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+from ..diagnostics import Diagnostic, error
+from .base import Evaluation, Task
+
+SUPPORT_FILES = ("stand.skill", "getup.skill")
+_CACHE: dict = {}          # per process: key -> (Simulator, {skill name: template}, fixed compiled skills)
+
+
+class SkillTask(Task):
+    """Runs `plan` with the candidate skill and scores the result (subclasses: `score`)."""
+
+    name = "skill"
+    unit = ""
+    seconds = 15.0              # length of the measured plan entry
+    stand_seconds = 0.5         # Stand before it
+    recover = True
+
+    def __init__(self, files: dict[str, str], skill: str, *, robot_type: int = 0, noise: bool = True,
+                 base_values: dict | None = None, seconds: float | None = None, **opts):
+        self.files = dict(files)           # path -> text; the first holds the skill optimised
+        self.skill = skill
+        self.robot_type = int(robot_type)
+        self.noise = bool(noise)
+        self.base_values = dict(base_values or {})
+        if seconds is not None:
+            self.seconds = float(seconds)
+        self.opts = opts
+        self._key = hashlib.sha1(repr((sorted(self.files.items()), self.robot_type, self.noise)).encode()).hexdigest()
+
+    # -- set-up ----------------------------------------------------------------------------------
+    @classmethod
+    def load(cls, skill_file: str | Path, skill: str, *, extra_files=(), params: dict | None = None,
+             **kw) -> tuple["SkillTask | None", list[Diagnostic]]:
+        """Read the skill file (and the library's Stand / get-ups), check it, build the task.
+        Returns (None, diagnostics) when the files have errors or the skill is missing."""
+        from ..diagnostics import did_you_mean
+        from ..lang import load_text
+        from ..resources import library_path
+        path = Path(skill_file)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as e:
+            return None, [error("T001", f"cannot read {path}: {e.strerror or e}")]
+        files = {str(path): text}
+        mod = load_text(text, str(path))
+        diags = list(mod.diagnostics)
+        if not mod.ok:
+            return None, diags
+        if skill not in mod.skills:
+            return None, diags + [error("T002", f"no skill '{skill}' in {path}",
+                                        hint=did_you_mean(skill, mod.skills) or
+                                        f"skills in the file: {', '.join(mod.skills) or 'none'}")]
+        for extra in extra_files:
+            p = Path(extra)
+            try:
+                files[str(p)] = p.read_text(encoding="utf-8")
+            except OSError as e:
+                return None, diags + [error("T001", f"cannot read {p}: {e.strerror or e}")]
+        have = set(mod.skills)
+        for f in SUPPORT_FILES:
+            p = library_path("skills", f)
+            if p.exists() and str(p) not in files:
+                t = p.read_text(encoding="utf-8")
+                names = set(load_text(t, str(p)).skills)
+                if names - have:
+                    files[str(p)] = t
+        if mod.robot is not None:
+            kw.setdefault("robot_type", mod.robot.type)
+        task = cls(files, skill, base_values=params, **kw)
+        return task, diags
+
+    def _world(self):
+        hit = _CACHE.get(self._key)
+        if hit is None:
+            from ..lang import load_text
+            from ..sim import Simulator
+            templates, owner = {}, {}
+            for i, (path, text) in enumerate(self.files.items()):
+                mod = load_text(text, path)
+                if not mod.ok:
+                    raise RuntimeError(f"{path}: the skill file has errors")
+                for n, t in mod.skills.items():
+                    if n not in templates:
+                        templates[n], owner[n] = t, i
+            sim = Simulator(robot_type=self.robot_type, noise=self.noise)
+            hit = (sim, templates, owner)
+            if len(_CACHE) > 8:
+                _CACHE.clear()
+            _CACHE[self._key] = hit
+        return hit
+
+    def space(self):
+        """The optimised skill's parameters (with `base_values` as the defaults: the seed)."""
+        from ..lang import load_text
+        path, text = next(iter(self.files.items()))
+        sp = load_text(text, path).skills[self.skill].params
+        return sp.with_defaults({k: v for k, v in self.base_values.items() if k.lstrip("$") in sp})
+
+    def compile_skills(self, values: dict) -> dict:
+        sim, templates, owner = self._world()
+        env = {**self.base_values, **values}
+        return {n: t.compile(env) for n, t in templates.items()}
+
+    # -- evaluation ------------------------------------------------------------------------------
+    def plan(self) -> list:
+        return [("Stand", self.stand_seconds), (self.skill, self.seconds)]
+
+    def ball(self):
+        return None
+
+    def run(self, values: dict, seed: int):
+        sim = self._world()[0]
+        skills = self.compile_skills(values)
+        return sim.run(skills, self.plan(), seed, recover=self.recover, ball=self.ball(), measure_from=-1)
+
+    def evaluate(self, values, seed):
+        res = self.run(values, seed)
+        if res.unstable:
+            raise FloatingPointError("the physics diverged (NaN state); the run stopped there")
+        f = float(self.score(res))
+        info = {"fell": bool(res.fell), "falls": len(res.falls), "forward_m": res.forward_m,
+                "lateral_m": res.lateral_m, "turn_deg": res.turn_deg, "pitch_mean_deg": res.pitch_mean_deg,
+                "pitch_peak_deg": res.pitch_peak_deg, "flight_fraction": res.flight_fraction,
+                "lateral_drift_m": res.lateral_drift_m, "measured_seconds": res.measured_seconds}
+        if res.ball_displacement is not None:
+            info["ball_dx"], info["ball_dy"] = (float(v) for v in res.ball_displacement)
+        return Evaluation(f, info)
+
+    def score(self, res) -> float:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def describe(self):
+        return {**super().describe(), "skill": self.skill, "robot_type": self.robot_type, "noise": self.noise,
+                "seconds": self.seconds, "files": sorted(self.files), "files_sha1": self._key,
+                "base_values": self.base_values}
+
+
+class WalkFront(SkillTask):
+    """The paper's metric: forward displacement of the torso in 15 s of the walk, from Stand. A
+    fall costs what it costs in the paper: the get-up runs while the clock keeps going."""
+
+    name = "walk_front"
+    unit = "m"
+    penalty = -2.0
+
+    def score(self, res):
+        return res.forward_m
+
+    def extra_summary(self, mean):
+        return {"speed_mps": mean / self.seconds}
+
+
+class WalkBack(WalkFront):
+    name = "walk_back"
+
+    def score(self, res):
+        return -res.forward_m
+
+
+class WalkSide(WalkFront):
+    """Metres sideways in 15 s, towards the skill's side (…_L: left, …_R: right)."""
+
+    name = "walk_side"
+
+    def score(self, res):
+        right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
+        return -res.lateral_m if right else res.lateral_m
+
+
+class Turn(SkillTask):
+    """Degrees per second about the vertical, towards the skill's side (…_R: clockwise)."""
+
+    name = "turn"
+    unit = "deg/s"
+    seconds = 10.0
+    penalty = -50.0
+
+    def score(self, res):
+        right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
+        rate = res.turn_deg / res.measured_seconds if res.measured_seconds > 0 else 0.0
+        return -rate if right else rate
+
+
+class Kick(SkillTask):
+    """Ball displacement along the kick direction (+x, the way the robot faces), the robot
+    starting in Stand behind the ball, the ball in front of the kicking foot (…_R: right foot).
+    A kick that sends the ball backwards scores negative. No get-up: the kick is over in 4 s."""
+
+    name = "kick"
+    unit = "m"
+    seconds = 4.0
+    stand_seconds = 1.0
+    recover = False
+    penalty = -1.0
+    BALL_X = 0.19           # m ahead of the robot's origin: the toes at ~0.125, a 2 cm gap
+    FOOT_Y = 0.077          # m: the foot's lateral offset at the reset pose
+
+    def ball(self):
+        y = -self.FOOT_Y if self.skill.endswith("_R") else self.FOOT_Y
+        return (float(self.opts.get("ball_x", self.BALL_X)), float(self.opts.get("ball_y", y)))
+
+    def score(self, res):
+        if res.ball_displacement is None:
+            return 0.0
+        return float(res.ball_displacement[0])
+
+
+TASKS: dict[str, type[SkillTask]] = {"walk_front": WalkFront, "walk_back": WalkBack, "walk_side": WalkSide,
+                                     "turn": Turn, "kick": Kick}
+
+
+def make_task(name: str, skill_file, skill: str, **kw):
+    """(task | None, diagnostics) for a task name, skill file and skill name."""
+    if name not in TASKS:
+        from ..diagnostics import did_you_mean
+        return None, [error("T003", f"unknown task '{name}'",
+                            hint=did_you_mean(name, TASKS) or f"tasks: {', '.join(TASKS)}")]
+    return TASKS[name].load(skill_file, skill, **kw)
+
+
+__all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkSide", "Turn", "Kick", "TASKS", "make_task"]
