@@ -1,0 +1,133 @@
+from pathlib import Path
+
+import pytest
+
+from skilldsl.graph import NoRoute, check, find_route, load_agent, next_skill, route, route_table
+from skilldsl.graph.decouple import decouple, decouple_text, params_file_name
+from skilldsl.lang.paramfile import read_params
+from skilldsl.resources import library_path
+
+AGENTS = library_path("agents")
+
+
+@pytest.fixture(scope="module")
+def a2():
+    return load_agent(AGENTS / "A2.agent")
+
+
+def test_fast_walk_to_turn_passes_through_slow_walk(a2):
+    assert route(a2, "WalkFront_F", "Turn_L") == ["WalkFront_F", "WalkFront_S", "Turn_L"]
+    assert next_skill(a2, "WalkFront_F", "Turn_L") == "WalkFront_S"
+
+
+def test_kick_only_from_stand(a2):
+    assert route(a2, "WalkFront_F", "Kick_L") == ["WalkFront_F", "WalkFront_S", "Stand", "Kick_L"]
+    assert route(a2, "Kick_R", "WalkFront_F") == ["Kick_R", "Stand", "WalkFront_S", "WalkFront_F"]
+
+
+def test_every_route_is_legal_and_shortest(a2):
+    import networkx as nx
+    g = a2.graph
+    for a in a2.nodes:
+        for b in a2.nodes:
+            path = route(a2, a, b)
+            assert path[0] == a and path[-1] == b
+            assert all((u, v) in a2.edges for u, v in zip(path, path[1:]))
+            if a != b:
+                assert len(path) - 1 == nx.shortest_path_length(g, a, b)
+
+
+def test_same_skill_keeps_running(a2):
+    assert route(a2, "Stand", "Stand") == ["Stand"]
+    assert next_skill(a2, "Kick_L", "Kick_L") == "Kick_L"
+
+
+def test_no_route_is_a_located_error(write_agent):
+    p = write_agent('AGENT T\nUSE "skills.skill"\nINITIAL Stand\nStand <-> Walk\nStand -> Kick\nKick -> Stand\n'
+                    "Turn_L <-> Turn_R\n")
+    g = load_agent(p)
+    with pytest.raises(NoRoute) as exc:
+        route(g, "Stand", "Turn_L")
+    d = exc.value.diagnostic
+    assert d.code == "G160" and d.span.line == 7 and "no route from Stand to Turn_L" in d.message
+    path, diags = find_route(g, "Stand", "Trun_L")
+    assert path is None and diags[0].code == "G101" and "Turn_L" in diags[0].hint
+
+
+def test_route_table_matches_next_skill(a2):
+    table = route_table(a2)
+    assert table[("WalkFront_F", "Turn_R")] == "WalkFront_S"
+    assert all(table[(a, b)] == next_skill(a2, a, b) for (a, b) in table)
+
+
+def signature(agent):
+    return (agent.initial,
+            {n: (node.template, node.own_params, node.loop) for n, node in agent.nodes.items()},
+            {k: e.anytime for k, e in agent.edges.items()},
+            sorted((r.kind, r.skill.text, tuple(x.text for x in r.allowed)) for r in agent.rules))
+
+
+def test_decouple_of_a1_gives_a2(tmp_path):
+    res = decouple(AGENTS / "A1.agent", "WalkFront_S", "WalkFront_F", out=tmp_path / "A2.agent")
+    assert res.ok, res.diagnostics
+    made = load_agent(tmp_path / "A2.agent")
+    assert check(made) == []
+    assert signature(made) == signature(load_agent(AGENTS / "A2.agent"))
+    # the fast walk starts from a copy of the slow walk's current values
+    values, diags = read_params(tmp_path / "walk_front_f.toml")
+    a1 = load_agent(AGENTS / "A1.agent")
+    slow = a1.nodes["WalkFront_S"]
+    assert not diags and values == dict(zip(slow.loaded.template.params.names,
+                                            slow.loaded.template.params.vector(slow.params)))
+    assert made.nodes["WalkFront_F"].compiled.keyframes == tuple(
+        k for k in made.nodes["WalkFront_S"].compiled.keyframes)
+
+
+def test_decouple_of_a3_gives_a4(tmp_path):
+    res = decouple(AGENTS / "A3.agent", "WalkBack_S", "WalkBack_F", out=tmp_path / "A4.agent")
+    assert res.ok
+    assert signature(load_agent(tmp_path / "A4.agent")) == signature(load_agent(AGENTS / "A4.agent"))
+
+
+def test_decouple_keeps_comments_and_layout():
+    a1 = load_agent(AGENTS / "A1.agent")
+    res = decouple_text(a1, "WalkFront_S", "WalkFront_F")
+    old, new = a1.file.text.splitlines(), res.text.splitlines()
+    added = [ln for ln in new if ln not in old]
+    assert added == ['SKILL WalkFront_F = WalkFront_S WITH "walk_front_f.toml"',
+                     "WalkFront_S -> WalkFront_S, WalkFront_F",
+                     "WalkFront_F -> WalkFront_S, WalkFront_F",
+                     "REQUIRE WalkFront_F ONLY_VIA WalkFront_S"]
+    assert [ln for ln in old if ln not in new] == ["WalkFront_S -> WalkFront_S"]
+
+
+def test_decouple_without_an_edge_line_adds_one(write_agent):
+    p = write_agent('AGENT T\nUSE "skills.skill"\nINITIAL Stand\nStand <-> Walk  # both ways\n')
+    res = decouple_text(load_agent(p), "Walk", "Walk_F")
+    g = load_agent(write_agent(res.text, "new.agent"))
+    assert {("Walk", "Walk_F"), ("Walk_F", "Walk"), ("Walk_F", "Walk_F")} <= set(g.edges)
+    assert "Stand <-> Walk  # both ways" in res.text
+    assert {d.code for d in check(g)} == {"G130"}      # Turn_L, Turn_R, Kick unused; walk_f.toml is a fixture
+
+
+def test_decouple_refuses_bad_requests(tmp_path):
+    a1 = load_agent(AGENTS / "A1.agent")
+    assert decouple_text(a1, "WalkFrnt_S", "X").diagnostics[0].code == "G101"
+    assert decouple_text(a1, "WalkFront_S", "Stand").diagnostics[0].code == "G102"
+    assert decouple_text(a1, "WalkFront_S", "9lives").diagnostics[0].code == "G180"
+    out = tmp_path / "A2.agent"
+    assert decouple(AGENTS / "A1.agent", "WalkFront_S", "WalkFront_F", out=out).ok
+    again = decouple(AGENTS / "A1.agent", "WalkFront_S", "WalkFront_F", out=out)
+    assert not again.ok and again.diagnostics[0].code == "G181"
+    assert decouple(AGENTS / "A1.agent", "WalkFront_S", "WalkFront_F", out=out, force=True).ok
+
+
+def test_decouple_into_another_folder_rebases_paths(tmp_path):
+    out = tmp_path / "deep" / "A2.agent"
+    assert decouple(AGENTS / "A1.agent", "WalkFront_S", "WalkFront_F", out=out).ok
+    assert check(load_agent(out)) == []
+
+
+def test_params_file_name():
+    assert params_file_name("WalkFront_F") == "walk_front_f.toml"
+    assert params_file_name("Kick_L") == "kick_l.toml"
