@@ -139,6 +139,13 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
             unknown_at.setdefault(nm, []).append(span)
     for nm, spans in unknown_at.items():
         hint = did_you_mean(nm, known)
+        if hint is None:
+            try:
+                in_library = nm in library_skills()
+            except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
+                in_library = False
+            if in_library:
+                hint = f"'{nm}' is a library skill: add it to a USE line (USE {nm})"
         if not g.loaded:
             hint = hint or "no skills are loaded: add a USE line (USE \"skills/*.skill\" or USE Stand, Kick_L)"
         more = sorted({s.line for s in spans[1:]} - {spans[0].line})

@@ -62,6 +62,19 @@ class SkillNode:
     def span(self) -> Span | None:
         return self.alias_span or self.first_span
 
+    def values(self) -> dict[str, float]:
+        """Every parameter of its template: the defaults overridden by its own parameter file."""
+        tmpl = self.loaded.template if self.loaded else None
+        if tmpl is None:
+            return {}
+        return dict(zip(tmpl.params.names, (float(v) for v in tmpl.params.vector(self.params))))
+
+    def param_space(self):
+        """Its template's ParamSpace with this node's values as the defaults: what an optimiser
+        of this skill (under this agent) starts from. None for an unknown skill."""
+        tmpl = self.loaded.template if self.loaded else None
+        return tmpl.params.with_defaults(self.params) if tmpl is not None else None
+
 
 @dataclass
 class Edge:
@@ -113,6 +126,10 @@ class AgentGraph:
 
     def predecessors(self, name: str) -> list[str]:
         return [a for (a, b) in self.edges if b == name]
+
+    def compiled_skills(self) -> dict[str, object]:
+        """name -> CompiledSkill (with each node's own values) for every known skill of the agent."""
+        return {n: node.compiled for n, node in self.nodes.items() if node.compiled is not None}
 
     def fires(self, src: str, dst: str) -> str:
         node = self.nodes.get(src)

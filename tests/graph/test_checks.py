@@ -153,3 +153,32 @@ def test_syntax_errors_on_several_lines_are_all_reported(write_agent):
 def test_library_agents_check_clean(name):
     from skilldsl.resources import library_path
     assert lint_agent(library_path("agents", f"{name}.agent")) == []
+
+
+def test_unknown_library_skill_hints_use(write_agent):
+    p = write_agent("AGENT T\nUSE Stand\nINITIAL Stand\nStand <-> Kick_L\n")
+    [d] = [d for d in check(load_agent(p)) if d.code == "G101"]
+    assert "USE Kick_L" in d.hint
+
+
+def test_library_skills_by_name(write_agent):
+    g = load_agent(write_agent("AGENT T\nUSE Stand, Turn_L, Turn_R\nINITIAL Stand\nStand <-> Turn_L, Turn_R\n"))
+    assert check(g) == [] and g.nodes["Turn_R"].loaded.mirror_of == "Turn_L"
+    bad = load_agent(write_agent("AGENT T\nUSE Stnad\nINITIAL Stand\n", "bad.agent"))
+    [d] = [d for d in bad.diagnostics if d.code == "G003"]
+    assert "'Stand'" in d.hint
+
+
+def test_ut_tab_parameter_files(write_agent, agent_dir):
+    (agent_dir / "walk_f.txt").write_text("# UT Austin Villa style\nhip\t55\n")
+    g = load_agent(write_agent(HEADER + 'SKILL Fast = Walk WITH "walk_f.txt"\nStand <-> Walk\nWalk <-> Fast\n'))
+    assert g.nodes["Fast"].compiled.keyframes[0].targets["llj3"] == 55.0
+    assert g.nodes["Fast"].values()["hip"] == 55.0
+    ps = g.nodes["Fast"].param_space()
+    assert ps["hip"].default == 55.0 and ps["hip"].lo == -25.0
+
+
+def test_compiled_skills_for_the_runtime():
+    g = load_agent(FIXTURES / "base.agent")
+    skills = g.compiled_skills()
+    assert set(skills) == set(g.nodes) and skills["Walk_F"].name == "Walk_F"
