@@ -1,0 +1,177 @@
+"""The seed skills' acceptance criteria (issue 3), measured over seeded noisy runs.
+
+    python -m skilldsl.sim.seedcheck [--runs 10] [--skill NAME ...] [--robot-type 0] [--format json]
+
+prints, per skill, the figures and whether the criterion holds; exit status 0 when all hold,
+1 otherwise. docs/skills.md records what it printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+KICK_BALL = {"Kick_L": (0.13, 0.055), "Kick_R": (0.13, -0.055)}   # in front of the kicking foot
+LOCO_SECONDS = 15.0
+STAND_SECONDS = 30.0
+
+
+@dataclass
+class Check:
+    skill: str
+    criterion: str
+    passed: bool
+    figures: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return {"skill": self.skill, "criterion": self.criterion, "passed": self.passed, "figures": self.figures}
+
+
+def _r(v, n=3):
+    return round(float(v), n)
+
+
+def check_stand(sim, skills, runs):
+    rs = [sim.run(skills, [("Stand", 1.0), ("Stand", STAND_SECONDS)], s, recover=False) for s in range(runs)]
+    falls = sum(r.fell for r in rs)
+    tilt = max(max(r.pitch_peak_deg, r.roll_peak_deg) for r in rs)
+    return Check("Stand", "30 s without a fall, torso within 2 deg of level (after a 1 s settle)",
+                 falls == 0 and tilt <= 2.0, {"runs": runs, "falls": falls, "peak_tilt_deg": _r(tilt, 2),
+                                              "mean_abs_pitch_deg": _r(np.mean([abs(r.pitch_mean_deg) for r in rs]), 2)})
+
+
+def _loco(sim, skills, name, runs):
+    return [sim.run(skills, [("Stand", 0.5), (name, LOCO_SECONDS)], s, recover=False) for s in range(runs)]
+
+
+def _common(rs):
+    ok = [r for r in rs if not r.fell]
+    return ok, {"runs": len(rs), "no_fall": len(ok), "fall_times": [r.falls[0] for r in rs if r.falls],
+                "pitch_mean_deg": _r(np.mean([r.pitch_mean_deg for r in rs]), 1),
+                "flight_fraction": _r(np.mean([r.flight_fraction for r in rs]), 3)}
+
+
+def check_walk(sim, skills, name, runs, sign):
+    rs = _loco(sim, skills, name, runs)
+    ok, fig = _common(rs)
+    speeds = [sign * r.forward_m / r.measured_seconds for r in ok]
+    drift = max((r.lateral_drift_m for r in ok), default=float("nan"))
+    fig.update({"speed_mps_mean": _r(np.mean(speeds) if speeds else 0), "speed_mps_min": _r(min(speeds, default=0)),
+                "lateral_drift_m_max": _r(drift, 2), "turn_deg_mean_abs": _r(np.mean([abs(r.turn_deg) for r in ok]) if ok else 0, 1)})
+    dirw = "forward" if sign > 0 else "backward"
+    passed = len(ok) >= math.ceil(0.9 * runs) and (speeds and np.mean(speeds) >= 0.2) and drift < 1.0
+    return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m", bool(passed), fig)
+
+
+def check_side(sim, skills, name, runs, sign):
+    rs = _loco(sim, skills, name, runs)
+    ok, fig = _common(rs)
+    speeds = [sign * r.lateral_m / r.measured_seconds for r in ok]
+    fig.update({"side_speed_mps_mean": _r(np.mean(speeds) if speeds else 0), "side_speed_mps_min": _r(min(speeds, default=0)),
+                "forward_m_mean": _r(np.mean([r.forward_m for r in ok]) if ok else 0, 2),
+                "turn_deg_mean": _r(np.mean([r.turn_deg for r in ok]) if ok else 0, 1)})
+    passed = len(ok) >= math.ceil(0.9 * runs) and speeds and np.mean(speeds) >= 0.05
+    return Check(name, "15 s, >= 0.05 m/s sideways, no fall in 9 of 10", bool(passed), fig)
+
+
+def check_turn(sim, skills, name, runs, sign):
+    rs = _loco(sim, skills, name, runs)
+    ok, fig = _common(rs)
+    rates = [sign * r.turn_deg / r.measured_seconds for r in ok]
+    fig.update({"turn_dps_mean": _r(np.mean(rates) if rates else 0, 1), "turn_dps_min": _r(min(rates, default=0), 1),
+                "displacement_m_mean": _r(np.mean([math.hypot(r.forward_m, r.lateral_m) for r in ok]) if ok else 0, 2)})
+    passed = len(ok) >= math.ceil(0.9 * runs) and rates and np.mean(rates) >= 20
+    return Check(name, "15 s, >= 20 deg/s, no fall in 9 of 10", bool(passed), fig)
+
+
+def check_kick(sim, skills, name, runs):
+    rs = [sim.run(skills, [("Stand", 1.0), (name, 4.0)], s, recover=False, ball=KICK_BALL[name]) for s in range(runs)]
+    dist = [float(r.ball_displacement[0]) for r in rs]
+    good = sum(d >= 1.5 for d in dist)
+    fig = {"runs": runs, "ball_forward_m_mean": _r(np.mean(dist), 2), "ball_forward_m_min": _r(min(dist), 2),
+           "ball_lateral_m_mean": _r(np.mean([r.ball_displacement[1] for r in rs]), 2),
+           "runs_1.5m_or_more": good, "kicker_fell": sum(r.fell for r in rs), "ball_start": list(KICK_BALL[name])}
+    return Check(name, "from Stand behind the ball, the ball travels >= 1.5 m forward (in 9 of 10)",
+                 good >= math.ceil(0.9 * runs), fig)
+
+
+def check_getup(sim, skills, name, runs, lying):
+    ups = 0
+    secs = []
+    for s in range(runs):
+        r = sim.run(skills, [("Stand", 2.0)], s, recover=True, start=lying)
+        pos, _ = sim.torso_pose()
+        up = r.recovered >= 1 and not r.falls and pos[2] > 0.8 * sim.robot.standing_torso_z \
+            and abs(r.pitch_mean_deg) < 15
+        ups += up
+        secs.append(r.sim_seconds)
+    return Check(name, f"from a fall on the {lying}, back to Stand (and still up 2 s later) in 9 of 10",
+                 ups >= math.ceil(0.9 * runs), {"runs": runs, "up": ups, "sim_seconds_mean": _r(np.mean(secs), 2)})
+
+
+def run_checks(names=None, runs=10, robot_type=0, noise=True, progress=None) -> list[Check]:
+    from .load import library_skills
+    from .simulator import Simulator
+    sim = Simulator(robot_type=robot_type, noise=noise)
+    skills = library_skills(robot_type)
+    table = {
+        "Stand": lambda: check_stand(sim, skills, runs),
+        "WalkFront_S": lambda: check_walk(sim, skills, "WalkFront_S", runs, 1),
+        "WalkBack_S": lambda: check_walk(sim, skills, "WalkBack_S", runs, -1),
+        "Side_L": lambda: check_side(sim, skills, "Side_L", runs, 1),
+        "Side_R": lambda: check_side(sim, skills, "Side_R", runs, -1),
+        "Turn_L": lambda: check_turn(sim, skills, "Turn_L", runs, 1),
+        "Turn_R": lambda: check_turn(sim, skills, "Turn_R", runs, -1),
+        "Kick_L": lambda: check_kick(sim, skills, "Kick_L", runs),
+        "Kick_R": lambda: check_kick(sim, skills, "Kick_R", runs),
+        "GetUp_Front": lambda: check_getup(sim, skills, "GetUp_Front", runs, "front"),
+        "GetUp_Back": lambda: check_getup(sim, skills, "GetUp_Back", runs, "back"),
+    }
+    out = []
+    for n in names or table:
+        if n not in table:
+            raise KeyError(f"no criterion for {n} (known: {', '.join(table)})")
+        t0 = time.perf_counter()
+        c = table[n]()
+        c.figures["wall_s"] = _r(time.perf_counter() - t0, 1)
+        out.append(c)
+        if progress:
+            progress(c)
+    return out
+
+
+def _line(c: Check) -> str:
+    figs = ", ".join(f"{k} {v}" for k, v in c.figures.items())
+    return f"{'PASS' if c.passed else 'FAIL'}  {c.skill:<12} {c.criterion}\n      {figs}"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m skilldsl.sim.seedcheck", description=__doc__.split("\n")[0])
+    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--skill", action="append", metavar="NAME")
+    ap.add_argument("--robot-type", type=int, default=0)
+    ap.add_argument("--no-noise", action="store_true")
+    ap.add_argument("--format", choices=("text", "json"), default="text")
+    a = ap.parse_args(argv)
+    try:
+        checks = run_checks(a.skill, a.runs, a.robot_type, not a.no_noise,
+                            progress=None if a.format == "json" else (lambda c: print(_line(c), flush=True)))
+    except KeyError as exc:
+        print(f"seedcheck: {exc.args[0]}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    if a.format == "json":
+        print(json.dumps([c.to_json() for c in checks], indent=2))
+    return 0 if all(c.passed for c in checks) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
