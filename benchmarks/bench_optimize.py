@@ -1,0 +1,127 @@
+"""Optimisation throughput and the paper's budget end to end. Prints figures; not a test.
+
+    python benchmarks/bench_optimize.py throughput [--evals 20]
+        15 s walk_front evaluations per second with 1 and 2 workers (the harness's own dispatch),
+        and the same number of physics steps of the same model by mujoco.rollout with zero
+        control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.9).
+
+    python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000]
+        CMA-ES on WalkFront_S at the paper's budget (50 generations x 30 x 10), wall time and the
+        re-evaluated walk speed (10 fresh noisy runs, with falls). Resumable: run it again after Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+
+def _task():
+    from skilldsl.resources import library_path
+    from skilldsl.tasks import make_task
+    task, diags = make_task("walk_front", library_path("skills", "walk.skill"), "WalkFront_S")
+    if task is None:
+        sys.exit("\n".join(d.message for d in diags))
+    return task
+
+
+def _steps_per_eval(task, space) -> int:
+    from skilldsl.tasks.skills import _CACHE
+    task.evaluate(space.mapping(space.defaults), 0)
+    sim = _CACHE[task._key][0]
+    return int(round(sim.data.time / sim.timestep)), sim
+
+
+def throughput(n_evals: int):
+    import mujoco
+    from mujoco import rollout
+
+    from skilldsl.optimize import derive_seed, make_executor
+    from skilldsl.optimize.harness import dispatch
+
+    task = _task()
+    space = task.space()
+    values = space.mapping(space.defaults)
+    steps, sim = _steps_per_eval(task, space)
+    print(f"one walk_front evaluation = {steps} physics steps ({steps * sim.timestep:.2f} s simulated, "
+          f"timestep {sim.timestep * 1000:.1f} ms)")
+    jobs = [(values, derive_seed(0, 9, i)) for i in range(n_evals)]
+    ours = {}
+    for w in (1, 2):
+        with make_executor(w) as h:
+            dispatch(task, jobs[: 2 * w], h)          # warm-up: workers build their model
+            t0 = time.perf_counter()
+            res = dispatch(task, jobs, h)
+            dt = time.perf_counter() - t0
+        ours[w] = n_evals / dt
+        fell = sum(1 for r in res if (r.get("info") or {}).get("fell"))
+        print(f"ours     {w} worker(s): {n_evals} evaluations in {dt:6.2f} s = {ours[w]:5.2f} eval/s "
+              f"({ours[w] * steps:8.0f} steps/s; {fell} fell)")
+    import numpy as np
+    m = sim.model
+    sim.reset(0)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, sim.data, state0, spec)
+    ctrl = np.zeros((1, steps, m.nu))
+    ratios = {}
+    for w in (1, 2):
+        datas = [mujoco.MjData(m) for _ in range(w)]
+        init = np.tile(state0, (w, 1))
+        rollout.rollout(m, datas, init, ctrl[:, :50], nstep=50)      # warm-up
+        t0 = time.perf_counter()
+        done = 0
+        while done < n_evals:
+            b = min(w, n_evals - done)
+            rollout.rollout(m, datas[:b] if b < w else datas, init[:b], np.tile(ctrl, (b, 1, 1)), nstep=steps)
+            done += b
+        dt = time.perf_counter() - t0
+        rate = n_evals / dt
+        ratios[w] = ours[w] / rate
+        print(f"rollout  {w} thread(s):  {n_evals} x {steps} steps in {dt:6.2f} s = {rate:5.2f} eval-equivalents/s "
+              f"({rate * steps:8.0f} steps/s)")
+    for w in (1, 2):
+        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.9)")
+    return {"steps_per_eval": steps, "ours_eval_per_s": ours, "ratio": ratios}
+
+
+def paper(out: str, budget: int, popsize: int, avg: int, workers):
+    from skilldsl.optimize import optimize
+    from skilldsl.optimize.progress import default_progress
+    from pathlib import Path
+    task = _task()
+    space = task.space()
+    resume = (Path(out) / "checkpoint.pkl").exists()
+    t0 = time.perf_counter()
+    res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=0, out=out,
+                   resume=resume, workers=workers, progress=default_progress("CMA-ES, paper budget"),
+                   command=f"python benchmarks/bench_optimize.py paper --out {out} --budget {budget}")
+    s = res.summary
+    print(json.dumps({k: s[k] for k in ("evaluations", "seed_fitness", "final", "verdict", "wall_seconds")}, indent=2))
+    print(f"wall time {s['wall_seconds'] / 60:.1f} min (this session: {(time.perf_counter() - t0) / 60:.1f} min); "
+          f"speed {s['seed_fitness']['speed_mps']:.3f} -> {s['final']['speed_mps']:.3f} m/s re-evaluated, "
+          f"falls {s['final'].get('falls')} of {s['final']['runs']}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="what", required=True)
+    t = sub.add_parser("throughput")
+    t.add_argument("--evals", type=int, default=20)
+    p = sub.add_parser("paper")
+    p.add_argument("--out", default="runs/bench-paper")
+    p.add_argument("--budget", type=int, default=15000)
+    p.add_argument("--popsize", type=int, default=30)
+    p.add_argument("--avg", type=int, default=10)
+    p.add_argument("--workers", type=int, default=None)
+    a = ap.parse_args()
+    if a.what == "throughput":
+        throughput(a.evals)
+    else:
+        paper(a.out, a.budget, a.popsize, a.avg, a.workers)
+
+
+if __name__ == "__main__":
+    main()

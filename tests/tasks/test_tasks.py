@@ -1,0 +1,104 @@
+"""Tasks on the real simulator (short runs; the 15 s walks are marked slow)."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+from skilldsl.resources import library_path
+from skilldsl.tasks import TASKS, make_task
+
+SK = lambda f: library_path("skills", f)  # noqa: E731
+
+
+def test_unknown_task_and_skill_are_diagnostics_not_tracebacks(tmp_path):
+    t, d = make_task("walk_fornt", SK("walk.skill"), "WalkFront_S")
+    assert t is None and d[0].code == "T003" and "walk_front" in d[0].hint
+    t, d = make_task("walk_front", SK("walk.skill"), "WalkFront")
+    assert t is None and "WalkFront_S" in (d[-1].hint or "")
+    t, d = make_task("walk_front", tmp_path / "missing.skill", "X")
+    assert t is None and d[0].code == "T001"
+    bad = tmp_path / "bad.skill"
+    bad.write_text("SKILL X\nKEYFRAME 1\nsetTarget nosuchjoint 3\nwait 0.1\n")
+    t, d = make_task("walk_front", bad, "X")
+    assert t is None and any(x.is_error for x in d)
+
+
+def test_task_is_picklable_and_small_and_its_space_is_the_skill_params():
+    t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S")
+    blob = pickle.dumps(t)
+    assert len(blob) < 50_000
+    sp = t.space()
+    assert len(sp) == 12 and all(n.startswith(("l", "r")) for n in sp.names)
+    assert {"Stand", "GetUp_Front", "GetUp_Back"} <= set(pickle.loads(blob).compile_skills(sp.mapping(sp.defaults)))
+
+
+def test_params_file_values_become_the_seed(tmp_path):
+    t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S", params={"lhip1": 33.0})
+    sp = t.space()
+    assert sp.defaults[sp.index("lhip1")] == 33.0
+    skills = t.compile_skills(sp.mapping(sp.defaults))
+    ref = t.compile_skills({**sp.mapping(sp.defaults), "lhip1": 40.0})
+    assert skills["WalkFront_S"] != ref["WalkFront_S"]
+
+
+def test_kick_scores_ball_displacement_along_the_kick():
+    t, _ = make_task("kick", SK("kick.skill"), "Kick_L")
+    sp = t.space()
+    a = t.evaluate(sp.mapping(sp.defaults), 1)
+    b = t.evaluate(sp.mapping(sp.defaults), 1)
+    assert a.fitness == b.fitness                                  # same seed, same run
+    assert a.fitness == pytest.approx(a.info["ball_dx"])
+    assert t.ball()[1] > 0 and make_task("kick", SK("kick.skill"), "Kick_R")[0].ball()[1] < 0
+
+
+def test_noise_makes_repeated_evaluations_differ_and_seeds_reproduce():
+    t, _ = make_task("turn", SK("turn.skill"), "Turn_L", seconds=2.0)
+    sp = t.space()
+    v = sp.mapping(sp.defaults)
+    f = [t.evaluate(v, s).fitness for s in (1, 2, 1)]
+    assert f[0] == f[2] and f[0] != f[1]
+    quiet, _ = make_task("turn", SK("turn.skill"), "Turn_L", seconds=2.0, noise=False)
+    g = [quiet.evaluate(v, s).fitness for s in (1, 2)]
+    assert g[0] == g[1]
+
+
+def test_side_and_turn_direction_follow_the_skill_name():
+    tl, _ = make_task("walk_side", SK("side.skill"), "Side_L", seconds=1.0)
+    tr, _ = make_task("walk_side", SK("side.skill"), "Side_R", seconds=1.0)
+
+    class R:
+        lateral_m = 0.3
+        turn_deg = 30.0
+        measured_seconds = 10.0
+    assert tl.score(R) == 0.3 and tr.score(R) == -0.3
+    t, _ = make_task("turn", SK("turn.skill"), "Turn_R")
+    assert t.score(R) == -3.0
+
+
+@pytest.mark.slow
+def test_walk_front_seed_walks_forward_and_reports_gait():
+    t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S")
+    sp = t.space()
+    e = t.evaluate(sp.mapping(sp.defaults), 0)
+    assert e.fitness > 1.0
+    assert e.info["measured_seconds"] == pytest.approx(15.0, abs=0.05)
+    for k in ("fell", "falls", "pitch_mean_deg", "flight_fraction"):
+        assert k in e.info
+    assert t.extra_summary(e.fitness)["speed_mps"] == pytest.approx(e.fitness / 15.0)
+
+
+@pytest.mark.slow
+def test_a_fall_costs_time_in_walk_front():
+    t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S")
+    sp = t.space()
+    x = sp.defaults.copy()
+    x[sp.index("lhip1")] = sp.upper[sp.index("lhip1")]     # a wild step: the robot falls
+    e = t.evaluate(sp.mapping(x), 0)
+    assert e.info["fell"]
+    assert e.fitness < t.evaluate(sp.mapping(sp.defaults), 0).fitness
+
+
+def test_registry():
+    assert set(TASKS) == {"walk_front", "walk_back", "walk_side", "turn", "kick"}
+    assert all(np.isfinite(c.penalty) for c in TASKS.values())
