@@ -8,7 +8,7 @@ import shlex
 import sys
 from pathlib import Path
 
-DEFAULTS = {"budget": 600, "popsize": 10, "avg": 3}
+DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 
 
 def _err(msg: str) -> int:
