@@ -15,9 +15,9 @@ from __future__ import annotations
 from ..diagnostics import Diagnostic, error, warning
 from .model import AgentGraph
 
-# The library's own walks move a knee 40 deg between consecutive keyframes; 50 flags transitions
-# that jump further than any library skill moves inside itself.
-DEFAULT_MAX_JUMP_DEG = 50.0
+# About what a joint at Nao's top speed (6.14 rad/s = 352 deg/s) covers in 0.17 s, two of the
+# walks' 80 ms keyframes: a larger jump cannot be finished before the next skill's second keyframe.
+DEFAULT_MAX_JUMP_DEG = 60.0
 
 
 def check(agent: AgentGraph, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG) -> list[Diagnostic]:
@@ -132,11 +132,14 @@ def pose_jump(a_compiled, b_compiled, *, anytime: bool = False) -> tuple[float, 
 def check_pose_continuity(agent: AgentGraph, max_jump: float = DEFAULT_MAX_JUMP_DEG) -> list[Diagnostic]:
     out = []
     for (a, b), e in agent.edges.items():
+        if a == b:
+            continue      # a LOOP skill's wrap (last keyframe to first) is the skill's own, not a transition
         na, nb = agent.nodes.get(a), agent.nodes.get(b)
         if na is None or nb is None:
             continue
         jump, joint, v0, v1 = pose_jump(na.compiled, nb.compiled, anytime=e.anytime)
-        if joint is not None and jump > max_jump:
+        own = pose_jump(nb.compiled, nb.compiled)[0] if nb.loop else 0.0   # B's own wrap, last to first
+        if joint is not None and jump > max_jump and jump > own + 1e-9:
             which = "one of its poses" if e.anytime else "its last pose"
             out.append(_diag(agent, warning, "G140",
                              f"{a} -> {b}: joint {joint} jumps {jump:.1f} deg (from {v0:.1f} in {which} to "

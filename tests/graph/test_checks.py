@@ -182,3 +182,16 @@ def test_compiled_skills_for_the_runtime():
     g = load_agent(FIXTURES / "base.agent")
     skills = g.compiled_skills()
     assert set(skills) == set(g.nodes) and skills["Walk_F"].name == "Walk_F"
+
+
+def test_jump_no_larger_than_the_targets_own_wrap_is_not_flagged(write_agent, agent_dir):
+    # Walk_F (hip 100) wraps llj3 20 -> 100 and rlj3 100 -> 20 by itself: entering it from Walk
+    # (a jump of 80 deg) is no rougher than its own cycle. Walk's own wrap is 10 deg, so
+    # Walk_F -> Walk (80 deg) is flagged.
+    (agent_dir / "wide.toml").write_text("[params]\nhip = 100\n")
+    p = write_agent(HEADER + 'SKILL Walk_F = Walk WITH "wide.toml"\nStand <-> Walk\nWalk <-> Walk_F\n'
+                    "Walk_F -> Walk_F\n")
+    msgs = [d.message for d in check(load_agent(p)) if d.code == "G140"]
+    assert not any(m.startswith("Walk -> Walk_F") for m in msgs)
+    assert not any(m.startswith("Walk_F -> Walk_F") for m in msgs)
+    assert any(m.startswith("Walk_F -> Walk:") and "80.0 deg" in m for m in msgs), msgs
