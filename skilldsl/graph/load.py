@@ -70,7 +70,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                 for ls in found:
                     prev = g.loaded.get(ls.name)
                     if prev is not None:
-                        if prev.file == ls.file:
+                        if _same_file(prev.file, ls.file):
                             continue
                         where = prev.file or "memory"
                         err("G102", f"skill '{ls.name}' is defined twice: in {where} and in {ls.file}",
@@ -78,6 +78,19 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                             "SKILL name = template WITH \"params.toml\"")
                         continue
                     g.loaded[ls.name] = ls
+
+    # -- one robot for every skill -------------------------------------------------------------
+    robots: dict[tuple[str, int], LoadedSkill] = {}
+    for ls in g.loaded.values():
+        c = ls.compiled
+        if c is not None:
+            robots.setdefault((c.robot, c.robot_type), ls)
+    if len(robots) > 1:
+        (first, a), *rest = robots.items()
+        for (robot, rtype), ls in rest:
+            err("G107", f"skill '{ls.name}' is for {robot} type {rtype}, but '{a.name}' is for "
+                f"{first[0]} type {first[1]}: one agent, one robot", ls.use_span,
+                "give every skill file the same ROBOT line")
 
     # -- names mentioned, in order --------------------------------------------------------------
     first_span: dict[str, Span] = {}
@@ -199,6 +212,15 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
 
 # ---------------------------------------------------------------------------------------------
 # skills
+
+def _same_file(a: str | None, b: str | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except OSError:
+        return a == b
+
 
 def _loaded_from_object(name, obj, file, span) -> LoadedSkill:
     from ..skill import CompiledSkill

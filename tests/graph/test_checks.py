@@ -201,3 +201,17 @@ def test_jump_no_larger_than_the_targets_own_wrap_is_not_flagged(write_agent, ag
     assert not any(m.startswith("Walk -> Walk_F") for m in msgs)
     assert not any(m.startswith("Walk_F -> Walk_F") for m in msgs)
     assert any(m.startswith("Walk_F -> Walk:") and "80.0 deg" in m for m in msgs), msgs
+
+
+def test_same_library_file_by_name_and_by_path_is_not_a_duplicate(write_agent):
+    from skilldsl.resources import library_path
+    skills = library_path("skills", "stand.skill")
+    p = write_agent(f'AGENT T\nUSE Stand\nUSE "{skills}"\nINITIAL Stand\nStand -> Stand\n')
+    assert check(load_agent(p)) == []
+
+
+def test_one_robot_per_agent(write_agent, agent_dir):
+    (agent_dir / "t4.skill").write_text("ROBOT nao TYPE 4\nSKILL Hop\nKEYFRAME 1\nsetTarget llj3 20\nwait 0.1\n")
+    bad = write_agent(HEADER + 'USE "t4.skill"\nStand <-> Walk, Turn_L, Turn_R, Kick, Hop\n')
+    [d] = [d for d in check(load_agent(bad)) if d.code == "G107"]
+    assert "type 4" in d.message and d.span.line == 4
