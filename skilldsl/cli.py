@@ -14,6 +14,7 @@ COMMAND_MODULES = [
     "sim",        # sim, render, view
     "graph",      # graph check/render/route, decouple
     "optimize",   # optimize, evaluate, compare-algorithms
+    "interop",    # import, export (UT Austin Villa .skl, FC Portugal XML)
 ]
 
 

@@ -60,7 +60,7 @@ def lint_paths(paths, params=()) -> tuple[list[Diagnostic], int, list[str]]:
         if fn is None:
             problems.append(f"{f}: not a file skilldsl can lint (suffixes: {', '.join(LINTERS)})")
             continue
-        diags.extend(fn(str(f), params) if f.suffix == ".skill" else fn(str(f)))
+        diags.extend(fn(str(f), params) if f.suffix in (".skill", ".skl") else fn(str(f)))
         checked += 1
     return diags, checked, problems
 

@@ -28,7 +28,8 @@ def format_item(item) -> str:
     if kind == "param":
         s = f"PARAM ${node.name.text} = {node.default}"
         if node.range:
-            s += f" RANGE {node.range[0]} {node.range[1]}"
+            hi = str(node.range[1])   # RANGE -120 (-60): not read as one value -120 - 60
+            s += f" RANGE {node.range[0]} {f'({hi})' if hi.startswith('-') or isinstance(node.range[1], BinOp) else hi}"
         if node.sigma is not None:
             s += f" SIGMA {node.sigma}"
         if node.unit is not None:

@@ -1,0 +1,811 @@
+"""UT Austin Villa's keyframe skill files (.skl): read, lint, import to our language, export.
+
+    from skilldsl.interop.skl import load_skl, skl_to_skill, export_skl
+    mod = load_skl("kick.skl", params=["defaultParams.txt"])   # a skilldsl.lang.Module
+    mod.diagnostics            # located errors for every malformed statement, never raised
+    mod.skills["KickLeft"].compile()
+    mod.skills["KickLeft"].extra["ik"]   # setfoot / stabilize / curves, kept, not simulated
+    text = skl_to_skill("kick.skl", params=["defaultParams.txt"]).text   # our language
+    out = export_skl(load_file("kick.skill"))   # .skl text + the parameter values
+
+Grammar: grammar/skl.lark. The reader cuts the word stream into items (a statement from its
+keyword to `end`, block words on their own) and parses each item on its own, so one typo is
+reported where it is and the rest of the file is still read -- UT's own loader stops at the
+first thing it cannot parse and keeps the prefix.
+
+Mapping (docs/interop.md): STARTSKILL/ENDSKILL -> SKILL; STARTSTATE/ENDSTATE -> KEYFRAME n
+(numbered 1, 2, ...); settar -> setTarget, inctar -> increaseTarget, setscale -> setScale,
+reset -> reset, wait -> wait; REFLECTSKILL a b -> SKILL b MIRROR a CONVENTION ut. A state
+with no wait lasts one control cycle in UT's agent, so it is read as `wait 0.02`. The IK
+statements (setfoot, stabilize, STARTCURVE ... ENDCURVE) are kept in SkillTemplate.extra["ik"]
+and reported as "not simulated yet"; in our language they travel as `# @skl ...` comments.
+What UT's format cannot say travels as `# @skilldsl <line of our language>` comments (ROBOT,
+PARAM with RANGE/SIGMA/UNIT, LOOP, KEYFRAME n LINEAR) that this reader applies.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
+from ..lang import Module
+from ..lang import ast
+from ..lang.checker import check
+from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
+from ..lang.fmt import format_item, format_text
+from ..lang.paramfile import read_many, unknown_names
+from ..resources import grammar_text
+from ..robot import GROUPS, RobotProfile, load_robot
+from ..span import Span
+
+BLOCKS = {"STARTSKILL": 1, "ENDSKILL": 0, "STARTSTATE": 0, "ENDSTATE": 0, "STARTCURVE": 1, "ENDCURVE": 0,
+          "REFLECTSKILL": 2}
+STATEMENTS = ("settar", "inctar", "setscale", "reset", "wait", "setfoot", "stabilize", "controlpoint")
+KEYWORDS = tuple(BLOCKS) + STATEMENTS
+OURS = {"settar": "setTarget", "inctar": "increaseTarget", "setscale": "setScale", "reset": "reset", "wait": "wait"}
+THEIRS = {v: k for k, v in OURS.items()}
+IK = ("setfoot", "stabilize", "curve")
+LEGS = ("LEG_LEFT", "LEG_RIGHT")
+ANNOTATION = "@skilldsl"        # '# @skilldsl <our language>' in a .skl
+IK_COMMENT = "@skl"             # '# @skl <.skl statement>' in a .skill
+IK_PARAM = "@skl-param"         # '# @skl-param <name> <value>': a parameter only IK statements use
+UT_CYCLE = 0.02                 # s: a state without wait lasts one cycle of UT's agent
+
+_WORD = re.compile(r"#[^\n]*|[^\s#]+")
+_READABLE = {"NAME": "a name", "VAR": "a $parameter", "NUMBER": "a number", "SIGNED_NUMBER": "a number",
+             "SIGNED_VAR": "a $parameter", "_END": "'end'", "$END": "the end of the statement",
+             "LPAR": "'('", "RPAR": "')'", "MINUS": "'-'", "PLUS": "'+'", "STAR": "'*'", "SLASH": "'/'"}
+
+
+@lru_cache(maxsize=1)
+def _lark() -> Lark:
+    return Lark(grammar_text("skl"), parser="lalr", propagate_positions=True, maybe_placeholders=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# Positions
+
+class _Text:
+    """Offsets <-> (line, column) of one file."""
+
+    def __init__(self, text: str, file: str):
+        self.text, self.file = text, file
+        self.starts = [0] + [m.end() for m in re.finditer(r"\n", text)]
+        self.lines = text.splitlines()
+
+    def pos(self, offset: int) -> tuple[int, int]:
+        i = bisect.bisect_right(self.starts, offset) - 1
+        return i + 1, offset - self.starts[i] + 1
+
+    def span(self, start: int, end: int | None = None) -> Span:
+        line, col = self.pos(start)
+        if end is None or end <= start:
+            return Span(self.file, line, col)
+        eline, ecol = self.pos(end)
+        return Span(self.file, line, col, eline, ecol)
+
+    def line(self, n: int) -> str:
+        return self.lines[n - 1] if 0 < n <= len(self.lines) else ""
+
+
+# ---------------------------------------------------------------------------------------------
+# Items of the word stream
+
+@dataclass
+class _Chunk:
+    start: int
+    end: int
+    args: int = 0          # words a block keyword still takes
+    block: bool = False
+
+
+def _is_keyword(word: str) -> bool:
+    return word.upper() in BLOCKS or word.lower() in STATEMENTS
+
+
+def _chunks(text: str) -> tuple[list[_Chunk], list[tuple[int, str]]]:
+    """The items (offset ranges) and the comments (offset, text) of a .skl text."""
+    items: list[_Chunk] = []
+    comments: list[tuple[int, str]] = []
+    cur: _Chunk | None = None
+
+    def close():
+        nonlocal cur
+        if cur is not None:
+            items.append(cur)
+        cur = None
+
+    for m in _WORD.finditer(text):
+        w, s, e = m.group(), m.start(), m.end()
+        if w.startswith("#"):
+            comments.append((s, w.rstrip()))
+            continue
+        if cur is not None and cur.block and cur.args > 0 and not _is_keyword(w):
+            cur.end, cur.args = e, cur.args - 1
+            if cur.args == 0:
+                close()
+            continue
+        if w.upper() in BLOCKS:
+            close()
+            cur = _Chunk(s, e, BLOCKS[w.upper()], True)
+            if cur.args == 0:
+                close()
+        elif w.lower() in STATEMENTS:
+            close()
+            cur = _Chunk(s, e)
+        elif w.lower() == "end":
+            if cur is None:
+                cur = _Chunk(s, e)
+            cur.end = e
+            close()
+        elif cur is None or cur.block:
+            close()
+            cur = _Chunk(s, e)
+        else:
+            cur.end = e
+    close()
+    return items, comments
+
+
+# ---------------------------------------------------------------------------------------------
+# One item -> (kind, payload)
+
+class _Build(Transformer):
+    def __init__(self, tx: _Text, base: int, chunk: str, diags: list):
+        super().__init__()
+        self.tx, self.base, self.chunk, self.diags = tx, base, chunk, diags
+
+    def _span(self, x) -> Span:
+        if isinstance(x, Token):
+            return self.tx.span(self.base + x.start_pos, self.base + x.end_pos)
+        if getattr(x, "empty", True):
+            return self.tx.span(self.base)
+        return self.tx.span(self.base + x.start_pos, self.base + x.end_pos)
+
+    def _name(self, tok: Token) -> ast.Name:
+        return ast.Name(str(tok), self._span(tok))
+
+    @v_args(meta=True)
+    def num(self, meta, children):
+        return Num(self._span(meta), float(children[0]))
+
+    @v_args(meta=True)
+    def var(self, meta, children):
+        return Var(self._span(meta), str(children[0])[1:])
+
+    @v_args(meta=True)
+    def signed_var(self, meta, children):
+        tok = str(children[0])
+        v = Var(self._span(meta), tok[2:])
+        return Neg(self._span(meta), v) if tok[0] == "-" else v
+
+    @v_args(meta=True)
+    def neg(self, meta, children):
+        (x,) = children
+        if isinstance(x, Num):
+            return Num(self._span(meta), -x.value)
+        return Neg(self._span(meta), x)
+
+    def _bin(op):  # noqa: N805
+        @v_args(meta=True)
+        def f(self, meta, children):
+            a, b = children
+            if op in "+-" and a.span is not None and b.span is not None:
+                self._check_glued_sign(a, b, op)
+            return BinOp(self._span(meta), op, a, b)
+        return f
+
+    add, sub, mul, div = _bin("+"), _bin("-"), _bin("*"), _bin("/")
+
+    def _check_glued_sign(self, a: Expr, b: Expr, op: str):
+        # "5 -3": UT's reader takes "-3" for a value of its own; ours reads 5 - 3.
+        lo = self.tx.starts[a.span.end_line - 1] + a.span.end_column - 1 - self.base
+        hi = self.tx.starts[b.span.line - 1] + b.span.column - 1 - self.base
+        between = self.chunk[lo:hi]
+        if re.fullmatch(r"\s+[-+]", between):
+            sp = self.tx.span(self.base + hi - 1, self.base + hi)
+            a_start = self.tx.starts[a.span.line - 1] + a.span.column - 1 - self.base
+            b_end = self.tx.starts[b.span.end_line - 1] + b.span.end_column - 1 - self.base
+            whole = " ".join(self.chunk[a_start:b_end].split())
+            self.diags.append(warning("X110", f"'{whole}' is read as {a} {op} {b}, one value", sp,
+                                      "UT's loader may take it for a separate value; write 'a - b' or '(a) (-b)'",
+                                      self.tx.line(sp.line)))
+
+    def start(self, children):
+        return children[0]
+
+    def pair(self, children):
+        return (self._name(children[0]), children[1])
+
+    @v_args(meta=True)
+    def skill_start(self, meta, c):
+        return ("STARTSKILL", self._name(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def skill_end(self, meta, c):
+        return ("ENDSKILL", None, self._span(meta))
+
+    @v_args(meta=True)
+    def state_start(self, meta, c):
+        return ("STARTSTATE", None, self._span(meta))
+
+    @v_args(meta=True)
+    def state_end(self, meta, c):
+        return ("ENDSTATE", None, self._span(meta))
+
+    @v_args(meta=True)
+    def curve_start(self, meta, c):
+        return ("STARTCURVE", self._name(c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def curve_end(self, meta, c):
+        return ("ENDCURVE", None, self._span(meta))
+
+    @v_args(meta=True)
+    def reflect(self, meta, c):
+        return ("REFLECTSKILL", (self._name(c[0]), self._name(c[1])), self._span(meta))
+
+    def _pairs(kind):  # noqa: N805
+        @v_args(meta=True)
+        def f(self, meta, c):
+            return ("stmt", ast.Statement(OURS[kind], self._span(meta), pairs=list(c)), self._span(meta))
+        return f
+
+    settar, inctar, setscale = _pairs("settar"), _pairs("inctar"), _pairs("setscale")
+
+    @v_args(meta=True)
+    def reset(self, meta, c):
+        return ("stmt", ast.Statement("reset", self._span(meta), groups=[self._name(t) for t in c]), self._span(meta))
+
+    @v_args(meta=True)
+    def wait(self, meta, c):
+        return ("stmt", ast.Statement("wait", self._span(meta), value=c[0]), self._span(meta))
+
+    @v_args(meta=True)
+    def setfoot(self, meta, c):
+        return ("setfoot", (self._name(c[0]), list(c[1:])), self._span(meta))
+
+    @v_args(meta=True)
+    def stabilize(self, meta, c):
+        return ("stabilize", (self._name(c[0]), list(c[1:])), self._span(meta))
+
+    @v_args(meta=True)
+    def controlpoint(self, meta, c):
+        return ("controlpoint", list(c), self._span(meta))
+
+
+def _readable(term: str) -> str:
+    if term in _READABLE:
+        return _READABLE[term]
+    try:
+        pat = _lark().get_terminal(term).pattern
+    except KeyError:
+        return term
+    return f"'{pat.value}'" if pat.type == "str" else term.lower()
+
+
+def _syntax_error(exc: UnexpectedInput, tx: _Text, base: int, chunk: str) -> Diagnostic:
+    if isinstance(exc, UnexpectedCharacters):
+        off = base + exc.pos_in_stream
+        sp = tx.span(off, off + 1)
+        return error("X001", f"unexpected character '{tx.text[off]}'", sp,
+                     "names are letters, digits and '_'; parameters start with '$'; comments with '#'",
+                     tx.line(sp.line))
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
+        exp = sorted({_readable(t) for t in exc.expected if not t.startswith("__")})
+        off = base + len(chunk.rstrip())
+        sp = tx.span(off - 1, off)
+        word = chunk.split()[0] if chunk.split() else ""
+        if "'end'" in exp:
+            return error("X003", f"'{word}' is missing its closing 'end'", sp,
+                         "close every statement with 'end'", tx.line(sp.line))
+        return error("X002", f"'{word}' ends too early: expected {', '.join(exp[:8])}", sp, None, tx.line(sp.line))
+    tok = exc.token
+    off = base + tok.start_pos
+    sp = tx.span(off, off + len(str(tok)))
+    if tok.start_pos == 0 or (tok.type == "NAME" and not chunk[:tok.start_pos].strip()):
+        hint = did_you_mean(str(tok), KEYWORDS) or f"a statement starts with one of: {', '.join(STATEMENTS)}"
+        return error("X004", f"unknown statement '{tok}'", sp, hint, tx.line(sp.line))
+    exp = sorted({_readable(t) for t in exc.expected if not t.startswith("__")} or {"?"})
+    hint = None
+    if tok.type == "NAME" and str(tok).lower() == "end":
+        hint = "keywords are case-sensitive: write 'end'"
+    elif _is_keyword(str(tok)):
+        hint = "the statement before it is missing its 'end'?"
+    return error("X002", f"unexpected '{tok}': expected {', '.join(exp[:8])}", sp, hint, tx.line(sp.line))
+
+
+# ---------------------------------------------------------------------------------------------
+# The file
+
+@dataclass
+class IKStatement:
+    """setfoot / stabilize / a curve: parsed and kept, not simulated."""
+    kind: str                          # "setfoot" | "stabilize" | "curve"
+    leg: str
+    values: list[Expr]                 # setfoot: x y z roll pitch yaw; stabilize: zmp_x zmp_y
+    points: list[list[Expr]] = field(default_factory=list)    # curve control points
+    span: Span | None = None
+    keyframe: int = 0                  # the KEYFRAME number it belongs to
+
+    def skl_lines(self) -> list[str]:
+        def vals(vs):
+            return " ".join(_ik_value(v) for v in vs)
+        if self.kind == "curve":
+            return ([f"STARTCURVE {self.leg}"] + [f"controlpoint {vals(p)} end" for p in self.points]
+                    + ["ENDCURVE"])
+        return [f"{self.kind} {self.leg} {vals(self.values)} end"]
+
+    def to_json(self, env: Mapping[str, float] | None = None) -> dict:
+        def ev(vs):
+            return [v.eval(env) if env is not None else str(v) for v in vs]
+        d = {"kind": self.kind, "leg": self.leg, "keyframe": self.keyframe}
+        if self.kind == "curve":
+            d["points"] = [ev(p) for p in self.points]
+        else:
+            d["values"] = ev(self.values)
+        return d
+
+
+def _ik_value(e: Expr) -> str:
+    if isinstance(e, Num):
+        return fmt_number(e.value)
+    if isinstance(e, Var):
+        return f"${e.name}"
+    if isinstance(e, Neg) and isinstance(e.operand, Var):
+        return f"-${e.operand.name}"
+    return f"({e})"
+
+
+@dataclass
+class SklFile:
+    """A read .skl: our syntax tree (spans in the .skl), IK statements, what to write back."""
+    tree: ast.SkillFile
+    ik: dict[str, list[IKStatement]] = field(default_factory=dict)     # skill -> statements
+    events: list[tuple] = field(default_factory=list)                  # for the .skill writer
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    annotated_params: dict[str, ast.ParamDecl] = field(default_factory=dict)
+    vars_used: dict[str, Span] = field(default_factory=dict)           # $name -> first use
+
+
+def _walk_vars(e: Expr):
+    if isinstance(e, Var):
+        yield e
+    elif isinstance(e, Neg):
+        yield from _walk_vars(e.operand)
+    elif isinstance(e, BinOp):
+        yield from _walk_vars(e.left)
+        yield from _walk_vars(e.right)
+
+
+def parse_skl(text: str, file: str = "<skl>") -> SklFile:
+    """Read a .skl text; every problem is a located Diagnostic in `SklFile.diagnostics`."""
+    tx = _Text(text, file)
+    sf = SklFile(ast.SkillFile(path=file, text=text))
+    tree, diags, events = sf.tree, sf.diagnostics, sf.events
+    items, comments = _chunks(text)
+    lark = _lark()
+
+    def err(code, msg, span, hint=None):
+        diags.append(error(code, msg, span, hint, tx.line(span.line) if span else None))
+
+    # merge comments and items by offset
+    stream: list[tuple[int, str, object]] = [(c.start, "item", c) for c in items]
+    stream += [(off, "comment", txt) for off, txt in comments]
+    stream.sort(key=lambda t: t[0])
+
+    skill: ast.SkillDecl | None = None
+    skill_open: Span | None = None
+    state: ast.KeyframeDecl | None = None
+    state_annotated = False
+    pending_kf: tuple[str, ast.KeyframeDecl] | None = None    # a KEYFRAME annotation for the next state
+    curve: IKStatement | None = None
+    last_line = 0                                              # the line of the last item's end
+
+    def end_state(span: Span | None, why: str | None):
+        nonlocal state, state_annotated
+        if state is None:
+            return
+        if why:
+            err("X011", why, state.span, "close each state with ENDSTATE")
+        if curve is not None:
+            close_curve(None, "STARTCURVE without ENDCURVE")
+        has_wait = any(st.kind == "wait" for st in state.statements)
+        if not has_wait and not state_annotated:
+            w = ast.Statement("wait", span or state.span, value=Num(span or state.span, UT_CYCLE))
+            state.statements.append(w)
+            events.append(("synth_wait", w))
+        state, state_annotated = None, False
+
+    def end_skill(span: Span | None, why: str | None):
+        nonlocal skill, skill_open
+        end_state(span, "state without ENDSTATE" if state is not None else None)
+        if skill is not None and why:
+            err("X010", why, skill_open, "close each skill with ENDSKILL")
+        skill, skill_open = None, None
+
+    def close_curve(span, why):
+        nonlocal curve
+        if curve is None:
+            return
+        if why:
+            err("X012", why, curve.span, "close the curve with ENDCURVE")
+        if not curve.points:
+            err("X013", "a curve needs at least one controlpoint", curve.span)
+        else:
+            add_ik(curve)
+        curve = None
+
+    def add_ik(st: IKStatement):
+        name = skill.name.text if skill is not None else ""
+        st.keyframe = state.number if state is not None else 0
+        sf.ik.setdefault(name, []).append(st)
+        what = {"setfoot": "setfoot (foot placement by inverse kinematics)",
+                "stabilize": "stabilize (ZMP balance control)", "curve": "STARTCURVE (a foot trajectory)"}[st.kind]
+        diags.append(warning("X101", f"{what} is not simulated yet: kept for export, ignored by the simulator",
+                             st.span, "the keyframe's joint targets are played without it",
+                             tx.line(st.span.line)))
+        events.append(("ik", st))
+
+    def check_leg(name: ast.Name) -> str:
+        if name.text not in LEGS:
+            err("X014", f"unknown leg '{name.text}'", name.span, did_you_mean(name.text, LEGS) or "legs: LEG_LEFT, LEG_RIGHT")
+        return name.text
+
+    def annotation(off: int, body: str):
+        """'# @skilldsl <our language>'."""
+        nonlocal pending_kf, state_annotated
+        from ..lang.parser import parse_text
+        line, col = tx.pos(off)
+        start = tx.line(line).find(ANNOTATION, col - 1) + len(ANNOTATION) + 1
+        # parse it where it stands, so that spans point into the .skl
+        sub, sdiags = parse_text("\n" * (line - 1) + " " * start + body, file)
+        for d in sdiags:
+            if d.code in ("E001", "E002", "E003", "E004"):   # placement is checked here, not by the line parser
+                diags.append(error("X020", f"in a {ANNOTATION} comment: {d.message}", d.span, d.hint, tx.line(line)))
+        entry = sub.lines[-1] if sub.lines else None
+        if entry is None or entry.item is None:
+            return
+        kind, node = entry.item
+        if kind == "robot":
+            if tree.skills or skill is not None:
+                err("X021", f"{ANNOTATION} ROBOT belongs at the top of the file", node.span)
+            else:
+                tree.robot = node
+                events.append(("robot", node))
+        elif kind == "param":
+            if skill is None:
+                tree.params.append(node)
+            elif state is None and not skill.keyframes:
+                skill.params.append(node)
+            else:
+                err("X021", f"{ANNOTATION} PARAM inside a state", node.span,
+                    "put parameter annotations before the skill's first STARTSTATE")
+                return
+            sf.annotated_params[node.name.text] = node
+            events.append(("param", node, skill is not None))
+        elif kind == "loop":
+            if skill is None:
+                err("X021", f"{ANNOTATION} LOOP outside a skill", node)
+            else:
+                skill.loop = node
+                events.append(("loop",))
+        elif kind == "keyframe":
+            if node.mirror is not None:
+                err("X021", f"{ANNOTATION} KEYFRAME ... MIRROR is not read from a .skl", node.mirror[1],
+                    "write the mirrored state's targets out")
+            if state is not None and not state.statements and not state_annotated:
+                state.number, state.interp, state_annotated = node.number, node.interp, True
+            else:
+                pending_kf = ("kf", node)
+        else:
+            err("X021", f"{ANNOTATION} {kind} is not read from a .skl comment", Span(file, line, col))
+
+    for off, what, obj in stream:
+        if what == "comment":
+            line, _ = tx.pos(off)
+            body = obj[1:].strip()
+            if body.startswith(ANNOTATION + " ") or body == ANNOTATION:
+                annotation(off, body[len(ANNOTATION):].strip())
+                continue
+            events.append(("comment", obj, line == last_line))
+            continue
+        chunk: _Chunk = obj
+        raw = text[chunk.start:chunk.end]
+        try:
+            kind, payload, span = _Build(tx, chunk.start, raw, diags).transform(lark.parse(raw))
+        except UnexpectedInput as exc:
+            diags.append(_syntax_error(exc, tx, chunk.start, raw))
+            last_line = tx.pos(chunk.end)[0]
+            continue
+        except VisitError as exc:
+            sp = tx.span(chunk.start, chunk.end)
+            err("X005", f"cannot read this statement: {exc.orig_exc}", sp)
+            continue
+        last_line = tx.pos(chunk.end)[0]
+        if kind == "STARTSKILL":
+            if skill is not None:
+                end_skill(span, f"skill {skill.name.text} has no ENDSKILL before the next STARTSKILL")
+            elif state is not None:
+                end_state(span, None)
+            skill = ast.SkillDecl(payload, span)
+            skill_open = span
+            tree.skills.append(skill)
+            events.append(("skill", skill))
+        elif kind == "ENDSKILL":
+            if skill is None:
+                err("X015", "ENDSKILL without STARTSKILL", span)
+            else:
+                if not skill.keyframes:
+                    pass  # the checker reports a skill without keyframes
+                end_skill(span, None)
+        elif kind == "STARTSTATE":
+            if skill is None:
+                err("X016", "STARTSTATE outside a skill", span, "start a skill with STARTSKILL <name>")
+                continue
+            if state is not None:
+                end_state(span, "state without ENDSTATE before the next STARTSTATE")
+            state = ast.KeyframeDecl(len(skill.keyframes) + 1, span)
+            state_annotated = False
+            if pending_kf is not None:
+                node = pending_kf[1]
+                state.number, state.interp, state_annotated = node.number, node.interp, True
+                pending_kf = None
+            skill.keyframes.append(state)
+            events.append(("keyframe", state))
+        elif kind == "ENDSTATE":
+            if state is None:
+                err("X017", "ENDSTATE without STARTSTATE", span)
+            else:
+                end_state(span, None)
+        elif kind == "REFLECTSKILL":
+            src, dst = payload
+            if skill is not None:
+                end_skill(span, f"skill {skill.name.text} has no ENDSKILL before REFLECTSKILL")
+            decl = ast.SkillDecl(dst, span, mirror=src, convention=ast.Name("ut", span))
+            tree.skills.append(decl)
+            events.append(("reflect", decl))
+        elif kind == "STARTCURVE":
+            if state is None:
+                err("X018", "STARTCURVE outside a state", span, "curves belong inside STARTSTATE ... ENDSTATE")
+                continue
+            if curve is not None:
+                close_curve(span, "STARTCURVE inside a curve")
+            curve = IKStatement("curve", check_leg(payload), [], [], span)
+        elif kind == "ENDCURVE":
+            if curve is None:
+                err("X019", "ENDCURVE without STARTCURVE", span)
+            else:
+                close_curve(span, None)
+        elif kind == "controlpoint":
+            if curve is None:
+                err("X019", "controlpoint outside a curve", span, "write STARTCURVE <leg> before it")
+            else:
+                curve.points.append(payload)
+                _note_vars(sf, payload)
+        elif kind in ("setfoot", "stabilize"):
+            leg, values = payload
+            if state is None:
+                err("X018", f"{kind} outside a state", span, "statements belong inside STARTSTATE ... ENDSTATE")
+                continue
+            _note_vars(sf, values)
+            add_ik(IKStatement(kind, check_leg(leg), values, [], span))
+        else:  # statement
+            if state is None:
+                where = "outside a skill" if skill is None else "outside a state"
+                err("X018", f"{THEIRS[payload.kind]} {where}", span,
+                    "statements belong inside STARTSTATE ... ENDSTATE")
+                continue
+            if curve is not None:
+                err("X012", f"{THEIRS[payload.kind]} inside a curve", span, "close the curve with ENDCURVE first")
+            state.statements.append(payload)
+            _note_vars(sf, [v for _, v in payload.pairs] + ([payload.value] if payload.value is not None else []))
+            events.append(("stmt", payload))
+    if curve is not None:
+        close_curve(None, "STARTCURVE without ENDCURVE")
+    if skill is not None:
+        end_skill(None, f"skill {skill.name.text} has no ENDSKILL")
+    elif state is not None:
+        end_state(None, "state without ENDSTATE")
+    return sf
+
+
+def _note_vars(sf: SklFile, exprs):
+    for e in exprs:
+        for v in _walk_vars(e):
+            sf.vars_used.setdefault(v.name, v.span)
+
+
+# ---------------------------------------------------------------------------------------------
+# Load, lint
+
+def _robot_for(sf: SklFile, robot_type: int | None) -> RobotProfile:
+    if robot_type is not None:
+        return load_robot("nao", robot_type)
+    return None  # the checker reads the ROBOT annotation (default nao type 0)
+
+
+def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | None = None,
+                  robot_type: int | None = None, params_given: bool = True) -> tuple[Module, SklFile]:
+    """Check a .skl text: a Module (skills as templates, IK in extra["ik"]) and the read file."""
+    sf = parse_skl(text, file)
+    values = dict(values or {})
+    diags = list(sf.diagnostics)
+    tx = _Text(text, file)
+    declared = {p.name.text for p in sf.tree.params} | {p.name.text for s in sf.tree.skills for p in s.params}
+    missing = set()
+    for name, span in sf.vars_used.items():
+        if name not in values and name not in declared:
+            missing.add(name)
+            hint = did_you_mean(name, list(values)) if values else None
+            diags.append(error("X030", f"no parameter file defines ${name}", span,
+                               hint or ("give the parameter files with --params P.txt (later files override earlier ones)"
+                                        if not params_given else "add a line 'name<TAB>value' to a parameter file"),
+                               tx.line(span.line)))
+    res = check(sf.tree, values, _robot_for(sf, robot_type))
+    # our checker's "not declared" duplicates X030 for .skl files
+    diags += [d for d in res.diagnostics if not (d.code == "E150" and any(f"${n} " in d.message for n in missing))]
+    # a state without wait is read as one cycle: the checker's "no wait" warning does not apply
+    for name, tpl in res.skills.items():
+        tpl.extra["ik"] = list(sf.ik.get(name, []))
+        tpl.extra["format"] = "skl"
+    mod = Module(file, sf.tree, res.skills, diags, res.params, res.robot)
+    return mod, sf
+
+
+def load_skl(path: str | Path, params: Iterable[str | Path] = (), robot_type: int | None = None) -> Module:
+    """Read and check a .skl file with UT parameter files (`name<TAB>value`; later override earlier)."""
+    mod, _ = _load(path, params, robot_type)
+    return mod
+
+
+def _load(path, params, robot_type):
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+        return Module(str(p), None, diagnostics=[error("X000", f"cannot read {p}: {why}", Span(str(p), 1, 1))]), None
+    params = list(params)
+    values, pdiags = read_many(params)
+    mod, sf = load_skl_text(text, str(p), values, robot_type, params_given=bool(params))
+    mod.diagnostics = pdiags + mod.diagnostics
+    if params and values:
+        known = list(mod.params.names) + (list(sf.vars_used) if sf is not None else [])
+        mod.diagnostics += unknown_names(values, known, str(params[-1]))
+    return mod, sf
+
+
+def lint_skl(path: str, params: Iterable[str] = ()) -> list[Diagnostic]:
+    """What `skilldsl lint` reports for a .skl file."""
+    return load_skl(path, params).diagnostics
+
+
+# ---------------------------------------------------------------------------------------------
+# .skl -> our language
+
+@dataclass
+class Imported:
+    text: str                          # the .skill text
+    module: Module                     # the .skl as read
+    diagnostics: list[Diagnostic]
+
+    @property
+    def ok(self) -> bool:
+        return not has_errors(self.diagnostics)
+
+
+def skl_to_skill(path: str | Path, params: Iterable[str | Path] = (), robot_type: int | None = None) -> Imported:
+    """Our language for a .skl file (nothing written; `text` is empty when the file has errors)."""
+    mod, sf = _load(path, params, robot_type)
+    if sf is None or not mod.ok:
+        return Imported("", mod, mod.diagnostics)
+    values, _ = read_many(list(params))
+    return Imported(write_skill(sf, mod, values), mod, mod.diagnostics)
+
+
+def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
+    robot = mod.robot
+    out: list[str] = []
+    used = list(sf.vars_used)
+
+    def param_line(d: ast.ParamDecl) -> str:
+        name = d.name.text
+        if name in values:
+            d = ast.ParamDecl(d.name, Num(None, float(values[name])), d.range, d.sigma, d.unit, d.span)
+        return param_text(d)
+
+    if sf.tree.robot is not None:
+        out.append(format_item(("robot", sf.tree.robot)))
+    elif robot.type != 0:
+        out.append(f"ROBOT {robot.name} TYPE {robot.type}")
+    file_params = {p.name.text: p for p in sf.tree.params}
+    if robot.type != 0 or sf.tree.robot is not None:
+        out.append("")
+    skill_scoped = {p.name.text for s in sf.tree.skills for p in s.params}
+    in_space = set(mod.params.names)
+    for name in list(file_params) + [n for n in used if n not in file_params and n not in skill_scoped]:
+        if name in file_params:
+            out.append(param_line(file_params[name]))
+        elif name in values and name in in_space:
+            out.append(f"PARAM ${name} = {fmt_number(float(values[name]))}")
+        elif name in values:   # used by IK statements only: kept for the exporter's parameter file
+            out.append(f"# {IK_PARAM} {name} {fmt_number(float(values[name]))}")
+    if len(out):
+        out.append("")
+    lead = 0
+    while lead < len(sf.events) and sf.events[lead][0] == "comment":
+        lead += 1
+    if lead:
+        out[:0] = [ev[1] for ev in sf.events[:lead]] + [""]
+    pending_params: list[str] = []
+    for ev in sf.events[lead:]:
+        kind = ev[0]
+        if kind == "comment":
+            _, txt, trailing = ev
+            if trailing and out and out[-1] and not out[-1].lstrip().startswith("#"):
+                out[-1] += "  " + txt
+            else:
+                out.append(txt)
+        elif kind == "skill":
+            out += ["", f"SKILL {ev[1].name.text}"]
+            out += [param_line(p) for p in ev[1].params]
+        elif kind == "loop":
+            out.insert(_after_skill_line(out), "LOOP")
+        elif kind == "keyframe":
+            out += ["", format_item(("keyframe", ev[1]))]
+        elif kind == "stmt":
+            st: ast.Statement = ev[1]
+            if st.pairs:
+                st = ast.Statement(st.kind, st.span, [(ast.Name(robot.resolve(n.text) or n.text, n.span), v)
+                                                      for n, v in st.pairs])
+            elif st.groups:
+                st = ast.Statement("reset", st.span, groups=[ast.Name(g.text.upper(), g.span) for g in st.groups])
+            out.append(format_item(("stmt", st)))
+        elif kind == "synth_wait":
+            out.append(f"wait {fmt_number(UT_CYCLE)}  # the .skl state has no wait: UT's agent ends it on the next cycle")
+        elif kind == "ik":
+            for ln in ev[1].skl_lines():
+                out.append(f"# {IK_COMMENT} {ln}")
+        elif kind == "reflect":
+            d = ev[1]
+            out += ["", f"SKILL {d.name.text} MIRROR {d.mirror.text} CONVENTION ut"]
+        elif kind in ("robot", "param"):
+            pass  # written above / with their skill
+    del pending_params
+    return format_text("\n".join(out) + "\n")
+
+
+def param_text(d: ast.ParamDecl) -> str:
+    """A PARAM line that reads back: values that are not plain non-negative numbers in
+    parentheses, so that `RANGE -120 -60` cannot read as one value -120 - 60."""
+    def v(e: Expr) -> str:
+        s = str(e)
+        return s if isinstance(e, (Num, Var)) and not s.startswith("-") else f"({s})"
+    out = f"PARAM ${d.name.text} = {d.default}"
+    if d.range:
+        out += f" RANGE {v(d.range[0])} {v(d.range[1])}"
+    if d.sigma is not None:
+        out += f" SIGMA {v(d.sigma)}"
+    if d.unit is not None:
+        out += f" UNIT {d.unit.text}"
+    return out
+
+
+def _after_skill_line(out: list[str]) -> int:
+    for i in range(len(out) - 1, -1, -1):
+        if out[i].startswith("SKILL "):
+            return i + 1
+    return len(out)
+
+
+__all__ = ["parse_skl", "load_skl", "load_skl_text", "lint_skl", "skl_to_skill", "write_skill", "SklFile",
+           "IKStatement", "Imported", "UT_CYCLE"]
