@@ -53,6 +53,14 @@ class Interrupted(Exception):
         self.result = result
 
 
+def as_handle(executor) -> ExecutorHandle:
+    """An ExecutorHandle for any concurrent.futures.Executor (left open: its owner closes it)."""
+    if isinstance(executor, ExecutorHandle):
+        return executor
+    n = getattr(executor, "_max_workers", None) or 2
+    return ExecutorHandle(executor, int(n), type(executor).__name__)
+
+
 def derive_seed(master: int, *key: int) -> int:
     ss = np.random.SeedSequence(int(master), spawn_key=tuple(int(k) for k in key))
     return int(ss.generate_state(1, np.uint32)[0])
@@ -103,8 +111,11 @@ def _jsonable(d: dict) -> dict:
 
 
 class _Partial(Exception):
-    def __init__(self, done: dict):
+    """A batch stopped early: by Ctrl-C (reason None) or a dead executor (reason: why)."""
+
+    def __init__(self, done: dict, reason: str | None = None):
         self.done = done
+        self.reason = reason
 
 
 def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = None, on_result=None) -> list:
@@ -121,6 +132,7 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
     chunk = 1 if handle.workers <= 1 else max(1, math.ceil(len(todo) / (handle.workers * 4)))
     chunks = [todo[i:i + chunk] for i in range(0, len(todo), chunk)]
     futures = {}
+    from concurrent.futures import BrokenExecutor
     try:
         for c in chunks:
             fut = handle.executor.submit(run_jobs, task, [jobs[i] for i in c])
@@ -142,6 +154,15 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
             else:
                 f.cancel()
         raise _Partial(results) from None
+    except BrokenExecutor as e:
+        for f, c in futures.items():
+            if f.done() and not f.cancelled() and c[0] not in results:
+                try:
+                    _collect(f, c, results, None)
+                except Exception:  # noqa: BLE001
+                    pass
+        raise _Partial(results, f"the executor broke ({type(e).__name__}: {e}); "
+                                f"a worker process probably died") from None
     for f, c in futures.items():
         if c[0] not in results:
             _collect(f, c, results, on_result)
@@ -151,9 +172,12 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
 def _collect(fut, idx, results, on_result):
     if idx[0] in results:
         return
+    from concurrent.futures import BrokenExecutor
     try:
         res = fut.result()
-    except Exception as e:  # noqa: BLE001 - the worker itself died: every job in it is a penalty
+    except BrokenExecutor:
+        raise
+    except Exception as e:  # noqa: BLE001 - the call failed as a whole: every job in it is a penalty
         res = [{"fitness": None, "wall": 0.0, "info": {}, "error": f"worker failed: {type(e).__name__}: {e}"}
                for _ in idx]
     for i, r in zip(idx, res):
@@ -268,7 +292,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     algorithm = pickle.loads(state["algo"])
 
     own = executor is None
-    handle = executor or make_executor(workers)
+    handle = as_handle(executor) if executor is not None else make_executor(workers)
     t_start = time.perf_counter() - state["wall"]
     penalty = float(task.penalty)
 
@@ -322,6 +346,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         return stats(res, penalty), res
 
     interrupted = False
+    broken = None
     try:
         rep.start(generations=generations, budget=budget, gen=state["gen"], evals=state["evals"],
                   executor=handle.description)
@@ -379,9 +404,11 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         state["final"] = final
         state["phase"] = "done"
         checkpoint()
-    except _Partial:
+    except _Partial as p:
         interrupted = True
         checkpoint()
+        if p.reason:
+            broken = p.reason
         rep.message(f"interrupted: checkpoint written to {outdir / CHECKPOINT}" if outdir else "interrupted")
     except KeyboardInterrupt:
         # outside an evaluation batch (between generations): the last checkpoint stands as written
@@ -415,6 +442,9 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     if outdir is not None:
         from .outputs import write_outputs
         write_outputs(outdir, result, space, write_params=write_params)
+    if broken:
+        raise RunError(f"{broken}. Everything finished is in the checkpoint"
+                       + (f"; continue with resume (--resume --out {outdir})" if outdir else ""))
     if interrupted:
         raise Interrupted(result)
     return result
@@ -431,7 +461,7 @@ def evaluate(task, values: dict, *, runs: int = REEVAL_RUNS, seed: int = 0, exec
              workers: int | None = None) -> dict:
     """Mean and standard error of one parameter set over `runs` noisy runs (seed keys (4, run))."""
     own = executor is None
-    handle = executor or make_executor(workers)
+    handle = as_handle(executor) if executor is not None else make_executor(workers)
     try:
         jobs = [(values, derive_seed(seed, 4, i)) for i in range(runs)]
         try:

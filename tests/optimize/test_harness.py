@@ -195,3 +195,37 @@ def test_any_concurrent_futures_executor_works():
     with ExecutorHandle(ThreadPoolExecutor(3), 3, "threads") as h:
         threaded = optimize(task, task.space(), executor=h, **kw)
     _same(serial, threaded)
+
+
+def test_a_plain_executor_can_be_passed_directly():
+    from concurrent.futures import ThreadPoolExecutor
+    task = NoisyQuadratic(n=3)
+    kw = dict(budget=240, popsize=8, avg=3, seed=5, algo="cem")
+    serial = optimize(task, task.space(), workers=1, **kw)
+    with ThreadPoolExecutor(2) as ex:
+        threaded = optimize(task, task.space(), executor=ex, **kw)
+        assert ex.submit(int, 3).result() == 3          # not closed by the harness
+    _same(serial, threaded)
+
+
+class DiesOnce(NoisyQuadratic):
+    """Kills its worker process the first time it sees seed-call number `at` (a marker file)."""
+
+    def __init__(self, marker, **kw):
+        super().__init__(**kw)
+        self.marker = str(marker)
+
+    def evaluate(self, values, seed):
+        if seed % 17 == 0 and not os.path.exists(self.marker):
+            open(self.marker, "w").close()
+            os._exit(3)
+        return super().evaluate(values, seed)
+
+
+def test_a_dead_worker_stops_the_run_with_a_checkpoint_and_resume_finishes_it(tmp_path):
+    task = DiesOnce(tmp_path / "died")
+    with pytest.raises(RunError, match="worker process probably died"):
+        optimize(task, task.space(), algo="cma", workers=2, out=tmp_path / "r", **KW)
+    assert (tmp_path / "died").exists()
+    resumed = optimize(task, task.space(), algo="cma", workers=2, out=tmp_path / "r", resume=True, **KW)
+    _same(optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo="cma", workers=1, **KW), resumed)
