@@ -46,6 +46,10 @@ class Decoupled:
     def ok(self) -> bool:
         return self.text is not None and not has_errors(self.diagnostics)
 
+    def __post_init__(self):
+        if has_errors(self.diagnostics):
+            self.text = None
+
 
 def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | None = None,
                   rebase: tuple[Path, Path] | None = None) -> Decoupled:
@@ -120,7 +124,29 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
     # apply from the bottom up; inserts after the same line keep their order
     for i, (ln, text) in sorted(enumerate(inserts), key=lambda t: (-t[1][0], -t[0])):
         lines.insert(ln, text)
-    return Decoupled(nl.join(lines) + nl, values, params_with)
+    new_text = nl.join(lines) + nl
+    return Decoupled(new_text, values, params_with, _new_errors(agent, new_text, params_with, rebase))
+
+
+def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> list[Diagnostic]:
+    """Errors the rewritten agent would have that the original has not (e.g. decoupling a skill
+    that is itself under an ONLY_VIA rule). The new parameter file does not exist yet: not counted."""
+    from .checks import check
+    from .load import load_agent_text
+    base = Path(rebase[1]) if rebase is not None else Path(agent.path).parent
+    before = {(d.code, d.message) for d in check(agent, max_jump=None) if d.is_error}
+    after = load_agent_text(new_text, agent.path, base_dir=base, skills=None)
+    out = []
+    for d in check(after, max_jump=None):
+        if not d.is_error or (d.code, d.message) in before:
+            continue
+        if d.code == "G004" and params_with in d.message.replace(os.sep, "/"):
+            continue
+        out.append(d)
+    if out:
+        out.append(error("G183", "not decoupled: the rewritten agent would have the errors above",
+                         None, "fix them in the agent first, or decouple another skill"))
+    return out
 
 
 def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path | None = None,

@@ -5,6 +5,7 @@ for names), never raised. The graph checks proper live in checks.py."""
 from __future__ import annotations
 
 import glob as _glob
+import os
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
@@ -171,7 +172,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
         if node.loaded is None:
             continue
         if alias is not None and alias.params is not None:
-            node.params_file = (base / alias.params)
+            node.params_file = Path(os.path.normpath(base / alias.params))
             values, pdiags = _read_params(node.params_file, alias.params_span, af)
             diags.extend(pdiags)
             node.params = values
@@ -285,7 +286,7 @@ def _use(item, base: Path):
                                "the skill library (library/skills/) is empty"))]
         f, ls = index[item.value]
         return [replace(ls, use_span=item.span)], []
-    pattern = str(base / item.value)
+    pattern = os.path.normpath(base / item.value)
     files = sorted(Path(p) for p in _glob.glob(pattern, recursive=True))
     files = [f for f in files if f.is_file()]
     if not files:

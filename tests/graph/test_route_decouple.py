@@ -131,3 +131,11 @@ def test_decouple_into_another_folder_rebases_paths(tmp_path):
 def test_params_file_name():
     assert params_file_name("WalkFront_F") == "walk_front_f.toml"
     assert params_file_name("Kick_L") == "kick_l.toml"
+
+
+def test_decouple_refuses_to_break_a_rule():
+    a2 = load_agent(AGENTS / "A2.agent")
+    res = decouple_text(a2, "WalkFront_F", "WalkFront_FF")    # WalkFront_F is ONLY_VIA WalkFront_S
+    assert not res.ok and res.text is None
+    codes = [d.code for d in res.diagnostics]
+    assert "G121" in codes and codes[-1] == "G183"
