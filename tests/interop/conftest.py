@@ -10,6 +10,11 @@ def fixtures() -> Path:
     return FIXTURES
 
 
+@pytest.fixture(name="same_ir")
+def same_ir_fixture():
+    return same_ir
+
+
 def same_ir(a, b, tol=1e-9, scales=True):
     """Compiled skills equal within float formatting; returns the first difference or None."""
     ja, jb = a.to_json(), b.to_json()
