@@ -88,3 +88,20 @@ def test_mjcf_is_ours_and_names_the_physics():
     xml = build_mjcf(load_robot("nao", 0))
     assert 'integrator="implicitfast"' in xml and 'timestep="0.002"' in xml
     assert xml.count("<position ") == 22
+
+
+def test_sensors_and_vision(sim):
+    from skilldsl.sim import sensors
+    sim.reset(0, pose={"hj2": 0})                                  # head level
+    import mujoco
+    mujoco.mj_step(sim.model, sim.data, nstep=200)
+    p = sensors.read(sim)
+    assert sum(p.foot_force.values()) == pytest.approx(4.6071 * 9.81, rel=0.05)
+    assert np.linalg.norm(p.accel) == pytest.approx(9.81, abs=0.5)   # gravity seen by the accelerometer
+    assert set(p.joints_deg) == set(sim.joint_names)
+    sim.place_ball((1.0, 0.0))
+    seen = {s.name: s for s in sensors.see(sim, sensors.field_objects(sim))}
+    assert "ball" in seen and seen["ball"].distance == pytest.approx(1.0, abs=0.15)
+    assert "goal_opp_l" in seen and "goal_own_l" not in seen   # behind the robot: outside the cone
+    v = sensors.Vision(seed=1)
+    assert v.poll(sim) is not None and v.poll(sim) is None       # every 60 ms, not every call

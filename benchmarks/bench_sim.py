@@ -1,0 +1,96 @@
+"""Simulator speed: simulated seconds per wall second for a 15 s walk on one core, against raw
+`mujoco.rollout` of the same model for the same number of physics steps with zero control.
+
+    python benchmarks/bench_sim.py [--repeats 5] [--timestep 0.002 0.005]
+
+Prints one line per configuration: median over the repeats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from mujoco import rollout  # noqa: E402
+
+from skilldsl.sim import Simulator  # noqa: E402
+from skilldsl.sim.load import library_skills  # noqa: E402
+
+
+def bench(timestep: float, repeats: int, seconds: float) -> None:
+    sim = Simulator(robot_type=0, noise=True, timestep=timestep)
+    skills = library_skills(0, ("Stand", "WalkFront_S"))
+    plan = [("WalkFront_S", seconds)]
+    ours, speeds, falls = [], [], 0
+    for i in range(repeats):
+        res = sim.run(skills, plan, seed=i, recover=False)
+        ours.append(res.sim_seconds / res.wall_seconds)
+        speeds.append(res.forward_m / max(res.measured_seconds, 1e-9))
+        falls += res.fell
+    # raw rollout: same model, same number of physics steps, zero control, one thread
+    nstep = int(round(seconds / sim.timestep))
+    sim.reset(0)
+    m, d = sim.model, sim.data
+    state = np.zeros((1, mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
+    mujoco.mj_getState(m, d, state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    ctrl = np.zeros((1, nstep, m.nu))
+    raw = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        rollout.rollout(m, d, state, ctrl)
+        raw.append(seconds / (time.perf_counter() - t0))
+    # the same steps by mj_step in one call (no Python per step), for reference
+    loop = []
+    for _ in range(repeats):
+        sim.reset(0)
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, nstep=nstep)
+        loop.append(seconds / (time.perf_counter() - t0))
+    # open-loop replay of our run's own commands through rollout: the physics of the walk
+    # without the Python controller
+    sim.reset(0)
+    ex = sim.executor()
+    ex.set_skill(skills["WalkFront_S"])
+    cmds = []
+    for _ in range(int(round(seconds / ex.cycle))):
+        ex.step()
+        cmds.append(d.ctrl.copy())
+    replay_ctrl = np.repeat(np.array(cmds), ex.nstep, axis=0)[None]
+    sim.reset(0)
+    mujoco.mj_getState(m, d, state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    replay = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        rollout.rollout(m, d, state, replay_ctrl)
+        replay.append(seconds / (time.perf_counter() - t0))
+    o, r, l = statistics.median(ours), statistics.median(raw), statistics.median(loop)
+    p = statistics.median(replay)
+    print(f"timestep {timestep * 1000:.0f} ms, {nstep} physics steps, {seconds:g} s walk (WalkFront_S, noise on):")
+    print(f"  skilldsl Simulator.run (20 ms Python control loop): {o:7.1f} sim s / wall s  "
+          f"({seconds / o * 1000:.0f} ms per trial; walk {statistics.mean(speeds):.3f} m/s, {falls}/{repeats} fell)")
+    print(f"  raw mujoco.rollout, zero control:                  {r:7.1f} sim s / wall s  ({seconds / r * 1000:.0f} ms)")
+    print(f"  raw mj_step(nstep={nstep}), zero control:           {l:7.1f} sim s / wall s  ({seconds / l * 1000:.0f} ms)")
+    print(f"  mujoco.rollout replaying the walk's own commands:   {p:7.1f} sim s / wall s  ({seconds / p * 1000:.0f} ms)")
+    print(f"  our loop costs {100 * (r / o - 1):+.0f}% over the zero-control rollout, "
+          f"{100 * (p / o - 1):+.0f}% over the replay of the same walk")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=15.0)
+    ap.add_argument("--timestep", type=float, nargs="+", default=[0.002, 0.005])
+    a = ap.parse_args()
+    print(f"mujoco {mujoco.__version__}, one thread, median of {a.repeats}")
+    for ts in a.timestep:
+        bench(ts, a.repeats, a.seconds)
+
+
+if __name__ == "__main__":
+    main()
