@@ -89,7 +89,7 @@ def _format_from_suffix(path):
     if not path:
         return None
     return {".dot": "dot", ".gv": "dot", ".mmd": "mermaid", ".svg": "svg", ".html": "html", ".htm": "html",
-            ".md": "md"}.get(Path(path).suffix.lower())
+            ".md": "md", ".json": "json"}.get(Path(path).suffix.lower())
 
 
 def cmd_route(args) -> int:
@@ -142,7 +142,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.set_defaults(func=cmd_check)
 
-    p = gsub.add_parser("render", help="draw an agent: dot, mermaid, svg (Graphviz), html, md")
+    p = gsub.add_parser("render", help="draw an agent: dot, mermaid, svg (Graphviz), html, md; or json (the graph as data)")
     p.add_argument("agent", metavar="AGENT")
     p.add_argument("--format", choices=FORMATS, default=None,
                    help="output format (default: from -o's suffix, else dot)")

@@ -20,7 +20,7 @@ from pathlib import Path
 from ..diagnostics import Diagnostic, error, warning
 from .model import AgentGraph
 
-FORMATS = ("dot", "mermaid", "svg", "html", "md")
+FORMATS = ("dot", "mermaid", "svg", "html", "md", "json")
 PAIR_COLORS = ["#cfe2ff", "#ffe5b4", "#d5f5d5", "#f7d6e6", "#e6dcf7", "#fff3b0"]
 INSTALL_DOT = ("Graphviz's `dot` is not installed (needed for --format svg): install it with "
                "`apt-get install graphviz` (Debian/Ubuntu), `brew install graphviz` (macOS) or "
@@ -264,9 +264,20 @@ def to_html(agent: AgentGraph, stats: dict | None = None) -> str:
     return _env().get_template("html.j2").render(svg=svg, **ctx)
 
 
+def to_json(agent: AgentGraph, stats: dict | None = None) -> str:
+    """The agent as data: skills, transitions (with when they fire and any stats), rules, pairs."""
+    data = agent.to_json()
+    for t in data["transitions"]:
+        st = (stats or {}).get((t["from"], t["to"]))
+        if st:
+            t["stats"] = st
+    return json.dumps(data, indent=2) + "\n"
+
+
 def render(agent: AgentGraph, fmt: str, stats: dict | None = None) -> str:
     """The drawing as text in one of FORMATS; RenderError for svg without Graphviz."""
-    fn = {"dot": to_dot, "mermaid": to_mermaid, "svg": to_svg, "html": to_html, "md": to_markdown}.get(fmt)
+    fn = {"dot": to_dot, "mermaid": to_mermaid, "svg": to_svg, "html": to_html, "md": to_markdown,
+          "json": to_json}.get(fmt)
     if fn is None:
         raise RenderError(error("G177", f"unknown format '{fmt}' (formats: {', '.join(FORMATS)})"))
     return fn(agent, stats)

@@ -144,3 +144,13 @@ def test_front_end_does_not_import_heavy_packages():
             "bad = [m for m in ('mujoco', 'cma', 'matplotlib') if m in sys.modules]; print(bad); sys.exit(bool(bad))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_json_is_the_graph_as_data(a2):
+    data = json.loads(render(a2, "json"))
+    assert data["agent"] == "A2" and data["initial"] == "Stand"
+    assert len(data["transitions"]) == len(a2.edges)
+    fast = next(s for s in data["skills"] if s["name"] == "WalkFront_F")
+    assert fast["template"] == "WalkFront_S" and fast["own_params"] and fast["loop"]
+    assert {"from": "Kick_L", "to": "Stand", "fires": "finish", "line": 27} in data["transitions"]
+    assert ["Turn_L", "Turn_R"] in data["mirror_pairs"]
