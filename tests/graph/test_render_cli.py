@@ -152,5 +152,5 @@ def test_json_is_the_graph_as_data(a2):
     assert len(data["transitions"]) == len(a2.edges)
     fast = next(s for s in data["skills"] if s["name"] == "WalkFront_F")
     assert fast["template"] == "WalkFront_S" and fast["own_params"] and fast["loop"]
-    assert {"from": "Kick_L", "to": "Stand", "fires": "finish", "line": 27} in data["transitions"]
+    assert {"from": "Kick_L", "to": "Stand", "fires": "finish", "line": a2.edges[("Kick_L", "Stand")].line} in data["transitions"]
     assert ["Turn_L", "Turn_R"] in data["mirror_pairs"]
