@@ -19,7 +19,10 @@ COMMAND_MODULES = [
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="skilldsl", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="skilldsl",
+        description="Write humanoid robot skills as text, check them, and optimise them in simulation.",
+        epilog="Exit codes: 0 clean, 1 errors found, 2 usage or I/O error. Docs: docs/cli.md")
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
