@@ -129,7 +129,8 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
         on_result([results[i] for i in sorted(results)])
     if not todo:
         return [results[i] for i in range(len(jobs))]
-    chunk = 1 if handle.workers <= 1 else max(1, math.ceil(len(todo) / (handle.workers * 4)))
+    # small chunks: a generation waits for its slowest chunk (falls make some runs longer)
+    chunk = 1 if handle.workers <= 1 else max(1, math.ceil(len(todo) / (handle.workers * 12)))
     chunks = [todo[i:i + chunk] for i in range(0, len(todo), chunk)]
     futures = {}
     from concurrent.futures import BrokenExecutor
