@@ -399,12 +399,13 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
             checkpoint()
             rep.generation(row)
         # 3. the answer, re-evaluated over fresh noise
-        answer = space.mapping(space.clip(space.from_unit(algorithm.answer())))
-        state["phase"] = "final"
-        final, _ = evaluate_fixed("final", answer, 2)
-        state["final"] = final
-        state["phase"] = "done"
-        checkpoint()
+        if state.get("final") is None:       # (a resumed finished run has it already)
+            answer = space.mapping(space.clip(space.from_unit(algorithm.answer())))
+            state["phase"] = "final"
+            final, _ = evaluate_fixed("final", answer, 2)
+            state["final"] = final
+            state["phase"] = "done"
+            checkpoint()
     except _Partial as p:
         interrupted = True
         checkpoint()

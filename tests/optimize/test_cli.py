@@ -21,7 +21,10 @@ def test_optimize_writes_a_run_folder_and_resume_of_a_finished_run_is_a_no_op(tm
     assert (out / "command.txt").read_text().startswith("skilldsl optimize ")
     assert main(argv) == 2                                   # the folder holds a run: refused
     assert "already holds a run" in capsys.readouterr().err
+    lines = (out / "evaluations.jsonl").read_text().count("\n")
     assert main(argv + ["--resume"]) == 0                    # finished: nothing left to do
+    assert (out / "evaluations.jsonl").read_text().count("\n") == lines == 24
+    assert json.loads((out / "summary.json").read_text())["final"] == s["final"]
 
 
 def test_optimize_usage_errors(tmp_path, capsys):
