@@ -31,7 +31,6 @@ from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
 from ..lang import Module, ast
 from ..lang.checker import check
 from ..lang.expr import Num, fmt_number
-from ..lang.fmt import format_text
 from ..robot import RobotProfile, load_robot
 from ..span import Span
 
@@ -311,7 +310,8 @@ def write_skill(behaviors: list[Behavior], robot: RobotProfile) -> str:
         out += [f"ROBOT {robot.name} TYPE {robot.type}", ""]
     for b in behaviors:
         desc = f" description={quoteattr(b.description)}" if b.description else ""
-        out += ["", f"# FC Portugal behaviour {Path(b.path).name}:{desc} auto_head=\"{int(b.auto_head)}\"",
+        out += ["", ""] if out and out[-1] != "" else []
+        out += [f"# FC Portugal behaviour {Path(b.path).name}:{desc} auto_head=\"{int(b.auto_head)}\"",
                 f"SKILL {b.name}"]
         if b.loop:
             out.append("LOOP")
@@ -321,7 +321,7 @@ def write_skill(behaviors: list[Behavior], robot: RobotProfile) -> str:
             for i in range(0, len(s.moves), 6):
                 out.append("setTarget " + " ".join(f"{m.joint} {fmt_number(m.angle)}" for m in s.moves[i:i + 6]))
             out.append(f"wait {fmt_number(s.delta)}")
-    return format_text("\n".join(out) + "\n")
+    return "\n".join(out) + "\n"     # canonical as `skilldsl fmt` writes it (tested)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -463,18 +463,22 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
     def annotation(off: int, body: str):
         """'# @skilldsl <our language>'."""
         nonlocal pending_kf, state_annotated
-        from ..lang.parser import parse_text
+        from ..lang.parser import _Build as _LineBuild, _lark as _line_lark, _syntax_error as _line_error
         line, col = tx.pos(off)
         start = tx.line(line).find(ANNOTATION, col - 1) + len(ANNOTATION) + 1
-        # parse it where it stands, so that spans point into the .skl
-        sub, sdiags = parse_text("\n" * (line - 1) + " " * start + body, file)
-        for d in sdiags:
-            if d.code in ("E001", "E002", "E003", "E004"):   # placement is checked here, not by the line parser
-                diags.append(error("X020", f"in a {ANNOTATION} comment: {d.message}", d.span, d.hint, tx.line(line)))
-        entry = sub.lines[-1] if sub.lines else None
-        if entry is None or entry.item is None:
+        raw = " " * start + body      # parsed where it stands, so that spans point into the .skl
+        try:
+            item = _LineBuild(file, line).transform(_line_lark().parse(raw))
+        except UnexpectedInput as exc:
+            d = _line_error(exc, file, line, raw)
+            diags.append(error("X020", f"in a {ANNOTATION} comment: {d.message}", d.span, d.hint, tx.line(line)))
             return
-        kind, node = entry.item
+        except VisitError as exc:
+            err("X020", f"in a {ANNOTATION} comment: cannot read it: {exc.orig_exc}", Span(file, line, col))
+            return
+        if item is None:
+            return
+        kind, node = item
         if kind == "robot":
             if tree.skills or skill is not None:
                 err("X021", f"{ANNOTATION} ROBOT belongs at the top of the file", node.span)

@@ -76,12 +76,17 @@ class _Frame:
     interp: str
 
 
+_MIRRORS: dict[tuple[str, int], list[tuple[str, str, bool, bool]]] = {}
+
+
 def _mirror(robot: RobotProfile, pose: Mapping[str, Expr], ut: bool) -> dict[str, Expr]:
+    key = (robot.name, robot.type)
+    if key not in _MIRRORS:
+        _MIRRORS[key] = [(j.name, robot.joint(j.mirror).name, robot.joint(j.mirror).flip, robot.joint(j.mirror).ut_flip)
+                         for j in robot.joints]
     out = {}
-    for j in robot.joints:
-        src = robot.joint(j.mirror)
-        flip = src.ut_flip if ut else src.flip
-        out[j.name] = _neg(pose[src.name]) if flip else pose[src.name]
+    for name, src, flip, ut_flip in _MIRRORS[key]:
+        out[name] = _neg(pose[src]) if (ut_flip if ut else flip) else pose[src]
     return out
 
 

@@ -38,6 +38,9 @@ def test_import_fixture_folder(fixtures):
     squat = mod.skills["squat_2"].compile().keyframes[0].targets
     assert squat["llj2"] == 5 and squat["rlj2"] == -5 and squat["llj6"] == -5 and squat["rlj6"] == 5
     assert 'auto_head="1"' in imp.text and 'description="wave the right arm"' in imp.text
+    from skilldsl.lang.fmt import format_text
+    assert format_text(imp.text) == imp.text                      # written canonically
+    assert format_text(fcp.import_behaviors([fixtures / "fcp"], 4).text) == fcp.import_behaviors([fixtures / "fcp"], 4).text
 
 
 def test_linear_slot_semantics_in_the_player(fixtures):
