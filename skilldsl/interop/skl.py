@@ -373,6 +373,7 @@ class SklFile:
     events: list[tuple] = field(default_factory=list)                  # for the .skill writer
     diagnostics: list[Diagnostic] = field(default_factory=list)
     annotated_params: dict[str, ast.ParamDecl] = field(default_factory=dict)
+    param_comments: dict[str, str] = field(default_factory=dict)       # trailing comments of PARAM annotations
     vars_used: dict[str, Span] = field(default_factory=dict)           # $name -> first use
 
 
@@ -478,6 +479,7 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
             return
         if item is None:
             return
+        note = "#" + body.split("#", 1)[1].rstrip() if "#" in body else None    # its own trailing comment
         kind, node = item
         if kind == "robot":
             if tree.skills or skill is not None:
@@ -495,19 +497,23 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
                     "put parameter annotations before the skill's first STARTSTATE")
                 return
             sf.annotated_params[node.name.text] = node
+            if note:
+                sf.param_comments[node.name.text] = note
             events.append(("param", node, skill is not None))
         elif kind == "loop":
             if skill is None:
                 err("X021", f"{ANNOTATION} LOOP outside a skill", node)
             else:
                 skill.loop = node
-                events.append(("loop",))
+                events.append(("loop", note))
         elif kind == "keyframe":
             if node.mirror is not None:
                 err("X021", f"{ANNOTATION} KEYFRAME ... MIRROR is not read from a .skl", node.mirror[1],
                     "write the mirrored state's targets out")
             if state is not None and not state.statements and not state_annotated:
                 state.number, state.interp, state_annotated = node.number, node.interp, True
+                if note and events and events[-1][0] == "keyframe":
+                    events.append(("comment", note, True))
             else:
                 pending_kf = ("kf", node)
         else:
@@ -725,7 +731,8 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
         name = d.name.text
         if name in values:
             d = ast.ParamDecl(d.name, Num(None, float(values[name])), d.range, d.sigma, d.unit, d.span)
-        return param_text(d)
+        note = sf.param_comments.get(name)
+        return param_text(d) + (f"  {note}" if note else "")
 
     if sf.tree.robot is not None:
         out.append(format_item(("robot", sf.tree.robot)))
@@ -760,12 +767,13 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
             else:
                 out.append(txt)
         elif kind == "skill":
-            out += ["", f"SKILL {ev[1].name.text}"]
-            out += [param_line(p) for p in ev[1].params]
+            _blank_before_comments(out)
+            out.append(f"SKILL {ev[1].name.text}")
         elif kind == "loop":
-            out.insert(_after_skill_line(out), "LOOP")
+            out.insert(_after_skill_line(out), "LOOP" + (f"  {ev[1]}" if ev[1] else ""))
         elif kind == "keyframe":
-            out += ["", format_item(("keyframe", ev[1]))]
+            _blank_before_comments(out)
+            out.append(format_item(("keyframe", ev[1])))
         elif kind == "stmt":
             st: ast.Statement = ev[1]
             if st.pairs:
@@ -781,9 +789,10 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
                 out.append(f"# {IK_COMMENT} {ln}")
         elif kind == "reflect":
             d = ev[1]
-            out += ["", f"SKILL {d.name.text} MIRROR {d.mirror.text} CONVENTION ut"]
-        elif kind in ("robot", "param"):
-            pass  # written above / with their skill
+            _blank_before_comments(out)
+            out.append(f"SKILL {d.name.text} MIRROR {d.mirror.text} CONVENTION ut")
+        elif kind == "param" and ev[2]:
+            out.append(param_line(ev[1]))   # a skill's own parameter (file-level ones are written above)
     del pending_params
     return format_text("\n".join(out) + "\n")
 
@@ -802,6 +811,15 @@ def param_text(d: ast.ParamDecl) -> str:
     if d.unit is not None:
         out += f" UNIT {d.unit.text}"
     return out
+
+
+def _blank_before_comments(out: list[str]) -> None:
+    """A blank line above the next item and the comment lines that lead up to it."""
+    i = len(out)
+    while i > 0 and out[i - 1].startswith("#"):
+        i -= 1
+    if i > 0 and out[i - 1] != "":
+        out.insert(i, "")
 
 
 def _after_skill_line(out: list[str]) -> int:

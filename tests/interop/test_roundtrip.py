@@ -132,3 +132,16 @@ def test_xml_to_ours_to_xml(fixtures, tmp_path, same_ir):
     again = load_text(fcp.import_behaviors([tmp_path]).text)
     for skill, tpl in ours.skills.items():
         assert same_ir(tpl.compile(), again.skills[skill].compile()) is None, skill
+
+
+def test_comments_survive_ours_to_skl_to_ours():
+    text = ("# header\nSKILL A  # the skill\nLOOP  # again\nPARAM $x = 1 RANGE 0 2  # x param\n\n"
+            "# before the keyframe\nKEYFRAME 1 LINEAR  # first\nsetTarget llj3 $x  # hip\nwait 0.1  # short\n")
+    mod = load_text(text, "c.skill")
+    out = export_skl(mod)
+    back, sf = load_skl_text(out.text, "c.skl", out.values)
+    again = write_skill(sf, back, out.values)
+    for c in ("# header", "# the skill", "# again", "# x param", "# before the keyframe", "# first", "# hip",
+              "# short"):
+        assert c in out.text and c in again, c
+    assert again.splitlines()[2:4] == ["SKILL A  # the skill", "LOOP  # again"]
