@@ -375,6 +375,7 @@ class SklFile:
     annotated_params: dict[str, ast.ParamDecl] = field(default_factory=dict)
     param_comments: dict[str, str] = field(default_factory=dict)       # trailing comments of PARAM annotations
     vars_used: dict[str, Span] = field(default_factory=dict)           # $name -> first use
+    var_uses: list[tuple[str, Span]] = field(default_factory=list)     # every use
 
 
 def _walk_vars(e: Expr):
@@ -632,6 +633,7 @@ def _note_vars(sf: SklFile, exprs):
     for e in exprs:
         for v in _walk_vars(e):
             sf.vars_used.setdefault(v.name, v.span)
+            sf.var_uses.append((v.name, v.span))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -652,7 +654,7 @@ def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | 
     tx = _Text(text, file)
     declared = {p.name.text for p in sf.tree.params} | {p.name.text for s in sf.tree.skills for p in s.params}
     missing = set()
-    for name, span in sf.vars_used.items():
+    for name, span in sf.var_uses:
         if name not in values and name not in declared:
             missing.add(name)
             hint = did_you_mean(name, list(values)) if values else None
@@ -663,7 +665,6 @@ def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | 
     res = check(sf.tree, values, _robot_for(sf, robot_type))
     # our checker's "not declared" duplicates X030 for .skl files
     diags += [d for d in res.diagnostics if not (d.code == "E150" and any(f"${n} " in d.message for n in missing))]
-    # a state without wait is read as one cycle: the checker's "no wait" warning does not apply
     for name, tpl in res.skills.items():
         tpl.extra["ik"] = list(sf.ik.get(name, []))
         tpl.extra["format"] = "skl"
