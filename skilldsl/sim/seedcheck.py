@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-KICK_BALL = {"Kick_L": (0.13, 0.055), "Kick_R": (0.13, -0.055)}   # in front of the kicking foot
+KICK_BALL = {"Kick_L": (0.18, 0.055), "Kick_R": (0.18, -0.055)}   # in front of the kicking foot
 LOCO_SECONDS = 15.0
 STAND_SECONDS = 30.0
 
