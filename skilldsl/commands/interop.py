@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Severity, has_errors, render_all
+from ..diagnostics import Diagnostic, Severity, render_all
 
 
 def _fail(msg: str) -> int:

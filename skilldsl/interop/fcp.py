@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
+from ..diagnostics import Diagnostic, error, has_errors, warning
 from ..lang import Module, ast
 from ..lang.checker import check
 from ..lang.expr import Num, fmt_number

@@ -43,7 +43,7 @@ from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
 from ..lang.paramfile import read_many, unknown_names
 from ..resources import grammar_text
-from ..robot import GROUPS, RobotProfile, load_robot
+from ..robot import RobotProfile, load_robot
 from ..span import Span
 
 BLOCKS = {"STARTSKILL": 1, "ENDSKILL": 0, "STARTSTATE": 0, "ENDSTATE": 0, "STARTCURVE": 1, "ENDCURVE": 0,
@@ -639,7 +639,7 @@ def _note_vars(sf: SklFile, exprs):
 # ---------------------------------------------------------------------------------------------
 # Load, lint
 
-def _robot_for(sf: SklFile, robot_type: int | None) -> RobotProfile:
+def _robot_for(robot_type: int | None) -> RobotProfile | None:
     if robot_type is not None:
         return load_robot("nao", robot_type)
     return None  # the checker reads the ROBOT annotation (default nao type 0)
@@ -662,7 +662,7 @@ def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | 
                                hint or ("give the parameter files with --params P.txt (later files override earlier ones)"
                                         if not params_given else "add a line 'name<TAB>value' to a parameter file"),
                                tx.line(span.line)))
-    res = check(sf.tree, values, _robot_for(sf, robot_type))
+    res = check(sf.tree, values, _robot_for(robot_type))
     # our checker's "not declared" duplicates X030 for .skl files
     diags += [d for d in res.diagnostics if not (d.code == "E150" and any(f"${n} " in d.message for n in missing))]
     for name, tpl in res.skills.items():
@@ -758,7 +758,6 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
         lead += 1
     if lead:
         out[:0] = [ev[1] for ev in sf.events[:lead]] + [""]
-    pending_params: list[str] = []
     for ev in sf.events[lead:]:
         kind = ev[0]
         if kind == "comment":
@@ -794,7 +793,6 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
             out.append(f"SKILL {d.name.text} MIRROR {d.mirror.text} CONVENTION ut")
         elif kind == "param" and ev[2]:
             out.append(param_line(ev[1]))   # a skill's own parameter (file-level ones are written above)
-    del pending_params
     return format_text("\n".join(out) + "\n")
 
 

@@ -231,8 +231,6 @@ def export_skl(mod: Module) -> Exported:
         out.append("ENDSKILL")
         written.add(d.name.text)
 
-    kf_pos: dict[str, int] = {}
-    cur_kf: ast.KeyframeDecl | None = None
     for line in tree.lines:
         item, comment = line.item, line.comment
         tail = f"  {comment}" if comment else ""
@@ -273,7 +271,6 @@ def export_skl(mod: Module) -> Exported:
                     out.append(comment)
                 continue
             state["skill"] = node.name.text
-            kf_pos = {}
             out.append(f"STARTSKILL {node.name.text}{tail}")
         elif kind == "loop":
             flush()
@@ -282,9 +279,7 @@ def export_skl(mod: Module) -> Exported:
             close_state()
             flush()
             state["state"] = True
-            cur_kf = node
             sk = frames.get(state["skill"] or "", [])
-            kf_pos.setdefault(node.number, len(kf_pos))
             head = f"KEYFRAME {node.number}{' LINEAR' if node.interp == 'linear' else ''}"
             out.append(f"STARTSTATE  # {ANNOTATION} {head}{'  ' + comment if comment else ''}")
             if node.mirror is not None:
