@@ -432,7 +432,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         "verdict": verdict(state["final"]) if state.get("final") else "interrupted: no final re-evaluation yet",
         "failed_evaluations": state["failed"], "wall_seconds": time.perf_counter() - t_start,
         "unit": task.unit, "interrupted": interrupted, "answer": "distribution mean" if algo in ("cma", "cem") else "best candidate",
-        "params": answer,
+        "params": answer, "task_config": task.describe(),
     }
     if state.get("final"):
         summary["final"] = {**state["final"], **task.extra_summary(state["final"]["mean"])}
