@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from skilldsl.cli import main
 from skilldsl.lang import load_file
 
@@ -105,3 +107,20 @@ def test_front_end_imports_no_simulator(fixtures):
     r = subprocess.run([sys.executable, "-c", code, str(fixtures / "kick_ut.skl"), str(fixtures / "kick_ut_params.txt")],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.slow
+def test_import_optimise_export(fixtures, tmp_path):
+    """UT files in, a (tiny) optimisation here, UT files out with the optimised values."""
+    skill = tmp_path / "kick.skill"
+    assert run("import", fixtures / "kick_ut.skl", "--params", fixtures / "kick_ut_params.txt", "-o", skill) == 0
+    out = tmp_path / "run"
+    assert run("optimize", skill, "--skill", "KICK_LEFT_LEG", "--task", "kick", "--budget", 8, "--popsize", 4,
+               "--avg", 1, "--workers", 1, "--out", out, "-q") in (0, 1)
+    best = out / "best_params.txt"
+    assert best.exists()
+    assert run("export", skill, "--params", best, "--to", "skl", "-o", tmp_path / "opt.skl") == 0
+    from skilldsl.lang.paramfile import read_params
+    want, _ = read_params(best)
+    got, _ = read_params(tmp_path / "opt_params.txt")
+    assert {k: got[k] for k in want} == want and got["kick_pitch"] == 5
