@@ -26,6 +26,7 @@ PARAM with RANGE/SIGMA/UNIT, LOOP, KEYFRAME n LINEAR) that this reader applies.
 from __future__ import annotations
 
 import bisect
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -175,7 +176,10 @@ class _Build(Transformer):
 
     @v_args(meta=True)
     def num(self, meta, children):
-        return Num(self._span(meta), float(children[0]))
+        v = float(children[0])
+        if not math.isfinite(v):
+            raise ValueError(f"{children[0]} is too large for a number")
+        return Num(self._span(meta), v)
 
     @v_args(meta=True)
     def var(self, meta, children):
