@@ -110,6 +110,9 @@ _TEMPLATE = r"""<mujoco model="{{ robot.name }}_type{{ robot.type }}">
 {%- for s in touch %}
     <touch name="{{ s }}" site="{{ s }}"/>
 {%- endfor %}
+{%- for a in actuators %}
+    <actuatorfrc name="f_{{ a.name }}" actuator="{{ a.name }}"/>
+{%- endfor %}
   </sensor>
 </mujoco>
 """

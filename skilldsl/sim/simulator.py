@@ -170,6 +170,11 @@ class Simulator:
         R = self.data.xmat[self.torso_id].reshape(3, 3)
         return self.data.xpos[self.torso_id].copy(), math.degrees(torso_angles(R)[0])
 
+    def run_batch(self, skills, plan, seeds, *, ball=None, measure_from: int = -1, nthread: int = 1):
+        """`run(..., recover=False)` for many seeds at once through mujoco.rollout (skilldsl.sim.batch)."""
+        from .batch import run_batch
+        return run_batch(self, skills, plan, seeds, ball=ball, measure_from=measure_from, nthread=nthread)
+
     def executor(self):
         from ..runtime.executor import Executor
         return Executor(self)

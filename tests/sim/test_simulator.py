@@ -149,3 +149,14 @@ def test_result_json_has_the_contract_fields(sim, library):
               "lateral_drift_m", "saturation_s", "ball_displacement"):
         assert k in j
     json.dumps(j)
+
+
+def test_batched_rollout_matches_the_per_cycle_loop(noisy_sim, library):
+    plan = [("Stand", 0.3), ("WalkFront_S", 2.0)]
+    batch = noisy_sim.run_batch(library, plan, [0, 1], nthread=2)
+    for seed, b in zip([0, 1], batch):
+        r = noisy_sim.run(library, plan, seed, recover=False)
+        assert b.forward_m == pytest.approx(r.forward_m, abs=0.01)
+        assert b.lateral_m == pytest.approx(r.lateral_m, abs=0.01)
+        assert b.falls == r.falls and b.measured_seconds == pytest.approx(r.measured_seconds)
+    assert batch[0].forward_m != batch[1].forward_m
