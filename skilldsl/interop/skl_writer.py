@@ -207,7 +207,8 @@ def export_skl(mod: Module) -> Exported:
         why = ("UT's REFLECTSKILL keeps the neck yaw, this skill flips it (CONVENTION standard)" if not safe
                else "it adds LOOP to its source")
         warn("X302", f"{d.name.text} is written out keyframe by keyframe: {why}", d.span,
-             "write 'CONVENTION ut' to export it as REFLECTSKILL")
+             "write 'CONVENTION ut' to export it as REFLECTSKILL" if not safe
+             else "REFLECTSKILL copies its source's LOOP (or its absence)")
         out.append(f"STARTSKILL {d.name.text}")
         if d.loop is not None or src_loop:
             out.append(f"# {ANNOTATION} LOOP")
@@ -245,7 +246,12 @@ def export_skl(mod: Module) -> Exported:
                     warn("X303", f"cannot read this {IK_PARAM} comment", Span(tree.path, line.number, 1))
             elif comment.startswith(f"# {IK_COMMENT} "):
                 flush()
-                out.append(comment[len(IK_COMMENT) + 3:].strip())
+                if state["state"]:
+                    out.append(comment[len(IK_COMMENT) + 3:].strip())
+                else:
+                    out.append(comment)
+                    warn("X305", f"an {IK_COMMENT} statement outside a keyframe stays a comment",
+                         Span(tree.path, line.number, 1), "IK statements belong to a keyframe (a .skl state)")
             else:
                 pending.append(comment)
             continue
@@ -274,7 +280,8 @@ def export_skl(mod: Module) -> Exported:
             out.append(f"STARTSKILL {node.name.text}{tail}")
         elif kind == "loop":
             flush()
-            out.append(f"# {ANNOTATION} LOOP{tail}")
+            if state["skill"] is not None:     # a mirrored skill's LOOP is handled with its REFLECTSKILL
+                out.append(f"# {ANNOTATION} LOOP{tail}")
         elif kind == "keyframe":
             close_state()
             flush()
