@@ -55,3 +55,34 @@ def test_mangled_xml_never_raises(ops):
             del text[k]
     b, diags = fcp.parse_behavior("".join(text), "m.xml", load_robot("nao", 0))
     assert all(d.span is not None for d in diags)
+
+
+OURS = [(FIX / n).read_text().splitlines() for n in ("every_statement.skill", "linear_wave.skill")]
+OUR_LINES = ["KEYFRAME 9 MIRROR 1", "KEYFRAME 8 LINEAR", "LOOP", "reset HEAD end", "setTarget hj1 30",
+             "increaseTarget llj3 -7", "setScale llj3 2", "wait 0.1", "SKILL Z MIRROR Sway_L", "SKILL Y MIRROR Wave_L",
+             "SKILL X MIRROR Sway_L CONVENTION ut", "# @skl setfoot LEG_LEFT 1 2 3 4 5 6 end", "# @skl-param q 3",
+             "# a comment", "", "PARAM $n = -5 RANGE -10 (-1)", "setTarget llj2 $n"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 1), st.lists(st.tuples(st.booleans(), st.integers(0, 10_000), st.sampled_from(OUR_LINES)),
+                                   min_size=1, max_size=3))
+def test_exports_of_valid_skills_read_back(which, ops):
+    from skilldsl.interop.skl_writer import export_skl
+    from skilldsl.lang import load_text
+    lines = list(OURS[which])
+    for insert, k, line in ops:
+        k %= len(lines) + 1
+        if insert:
+            lines.insert(k, line)
+        elif lines:
+            del lines[min(k, len(lines) - 1)]
+    mod = load_text("\n".join(lines) + "\n", "m.skill")
+    if not mod.ok:
+        return
+    out = export_skl(mod)
+    assert not [d for d in out.diagnostics if d.code == "X301"], [d.message for d in out.diagnostics]
+    back, sf = load_skl_text(out.text, "m.skl", out.values)
+    assert back.ok
+    assert load_text(write_skill(sf, back, out.values)).ok
+    fcp.export_fcp(mod)
