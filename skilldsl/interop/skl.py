@@ -42,7 +42,7 @@ from ..lang import ast
 from ..lang.checker import check
 from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
-from ..lang.paramfile import read_many, unknown_names
+from ..lang.paramfile import read_many
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
 from ..span import Span
@@ -682,7 +682,7 @@ def load_skl(path: str | Path, params: Iterable[str | Path] = (), robot_type: in
     return mod
 
 
-def _load(path, params, robot_type):
+def _load(path, params, robot_type, report_unused: bool = False):
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -693,9 +693,16 @@ def _load(path, params, robot_type):
     values, pdiags = read_many(params)
     mod, sf = load_skl_text(text, str(p), values, robot_type, params_given=bool(params))
     mod.diagnostics = pdiags + mod.diagnostics
-    if params and values:
-        known = list(mod.params.names) + (list(sf.vars_used) if sf is not None else [])
-        mod.diagnostics += unknown_names(values, known, str(params[-1]))
+    if report_unused and params and values:
+        # UT's parameter files also hold the walk engine's and the other skill files' parameters:
+        # one summary, not a warning per name (and none from lint, which checks files one by one)
+        known = set(mod.params.names) | (set(sf.vars_used) if sf is not None else set())
+        unused = [k for k in values if k not in known]
+        if unused:
+            shown = ", ".join(unused[:5]) + (", ..." if len(unused) > 5 else "")
+            mod.diagnostics.append(warning(
+                "X031", f"{len(unused)} parameter(s) of the parameter files are not used by {p.name}: {shown}",
+                Span(str(params[-1]), 1, 1), "they are not carried into the imported skill file"))
     return mod, sf
 
 
@@ -720,7 +727,7 @@ class Imported:
 
 def skl_to_skill(path: str | Path, params: Iterable[str | Path] = (), robot_type: int | None = None) -> Imported:
     """Our language for a .skl file (nothing written; `text` is empty when the file has errors)."""
-    mod, sf = _load(path, params, robot_type)
+    mod, sf = _load(path, params, robot_type, report_unused=True)
     if sf is None or not mod.ok:
         return Imported("", mod, mod.diagnostics)
     values, _ = read_many(list(params))

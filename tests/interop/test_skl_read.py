@@ -162,3 +162,13 @@ def test_unreadable_file(tmp_path):
     bad = tmp_path / "bin.skl"
     bad.write_bytes(b"\xff\xfe\x00")
     assert [d.code for d in load_skl(bad).errors] == ["X000"]
+
+
+def test_unused_parameter_file_entries(fixtures, tmp_path):
+    extra = tmp_path / "walk.txt"
+    extra.write_text("walk_speed\t1\nwalk_height\t2\n")
+    params = [fixtures / "kick_ut_params.txt", extra]
+    assert not [d for d in load_skl(fixtures / "kick_ut.skl", params).diagnostics if d.code in ("P020", "X031")]
+    imp = skl_to_skill(fixtures / "kick_ut.skl", params)
+    (w,) = [d for d in imp.diagnostics if d.code == "X031"]
+    assert "2 parameter(s)" in w.message and "walk_speed" in w.message and "walk_speed" not in imp.text
