@@ -668,7 +668,13 @@ def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | 
                                tx.line(span.line)))
     res = check(sf.tree, values, _robot_for(robot_type))
     # our checker's "not declared" duplicates X030 for .skl files
-    diags += [d for d in res.diagnostics if not (d.code == "E150" and any(f"${n} " in d.message for n in missing))]
+    for d in res.diagnostics:
+        if d.code == "E150" and any(f"${n} " in d.message for n in missing):
+            continue
+        if d.code == "E130":   # UT's agent clamps a target beyond the limits; so do we: a warning here
+            d = warning("X130", d.message, d.span, "the joint stops at its limit, and our compiler clamps the "
+                                                   "target to it; import writes the clamped value", d.source_line)
+        diags.append(d)
     for name, tpl in res.skills.items():
         tpl.extra["ik"] = list(sf.ik.get(name, []))
         tpl.extra["format"] = "skl"
@@ -787,12 +793,21 @@ def write_skill(sf: SklFile, mod: Module, values: Mapping[str, float]) -> str:
             out.append(format_item(("keyframe", ev[1])))
         elif kind == "stmt":
             st: ast.Statement = ev[1]
+            note = ""
             if st.pairs:
-                st = ast.Statement(st.kind, st.span, [(ast.Name(robot.resolve(n.text) or n.text, n.span), v)
-                                                      for n, v in st.pairs])
+                pairs = []
+                for n, v in st.pairs:
+                    j = robot.resolve(n.text) or n.text
+                    if st.kind == "setTarget" and isinstance(v, Num) and robot.resolve(j) is not None:
+                        c = robot.joint(j).clamp(v.value)
+                        if c != v.value:
+                            note += f"{' ' if note else '  # '}.skl: {n.text} {fmt_number(v.value)}, clamped to the limits;"
+                            v = Num(v.span, c)
+                    pairs.append((ast.Name(j, n.span), v))
+                st = ast.Statement(st.kind, st.span, pairs)
             elif st.groups:
                 st = ast.Statement("reset", st.span, groups=[ast.Name(g.text.upper(), g.span) for g in st.groups])
-            out.append(format_item(("stmt", st)))
+            out.append(format_item(("stmt", st)) + note.rstrip(";"))
         elif kind == "synth_wait":
             out.append(f"wait {fmt_number(UT_CYCLE)}  # the .skl state has no wait: UT's agent ends it on the next cycle")
         elif kind == "ik":

@@ -172,3 +172,13 @@ def test_unused_parameter_file_entries(fixtures, tmp_path):
     imp = skl_to_skill(fixtures / "kick_ut.skl", params)
     (w,) = [d for d in imp.diagnostics if d.code == "X031"]
     assert "2 parameter(s)" in w.message and "walk_speed" in w.message and "walk_speed" not in imp.text
+
+
+def test_targets_beyond_the_limits_are_clamped_with_a_warning(tmp_path):
+    f = tmp_path / "lim.skl"
+    f.write_text("STARTSKILL A\nSTARTSTATE\nsettar EFF_LA2 -3 EFF_LL3 20 end\nwait 0.1 end\nENDSTATE\nENDSKILL\n")
+    mod = load_skl(f)
+    assert mod.ok and [(d.code, d.span.column) for d in mod.diagnostics] == [("X130", 16)]
+    assert mod.skills["A"].compile().keyframes[0].targets["laj2"] == -1
+    imp = skl_to_skill(f)
+    assert imp.ok and "setTarget laj2 -1 llj3 20  # .skl: EFF_LA2 -3, clamped to the limits" in imp.text
