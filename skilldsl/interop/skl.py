@@ -621,6 +621,10 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
                 continue
             if curve is not None:
                 err("X012", f"{THEIRS[payload.kind]} inside a curve", span, "close the curve with ENDCURVE first")
+            if payload.kind == "wait" and isinstance(payload.value, Num) and payload.value.value == 0:
+                diags.append(warning("X140", "wait 0: UT's agent ends the state on the next cycle", payload.value.span,
+                                     f"read as wait {fmt_number(UT_CYCLE)} (one cycle)", tx.line(payload.value.span.line)))
+                payload = ast.Statement("wait", payload.span, value=Num(payload.value.span, UT_CYCLE))
             state.statements.append(payload)
             _note_vars(sf, [v for _, v in payload.pairs] + ([payload.value] if payload.value is not None else []))
             events.append(("stmt", payload))

@@ -182,3 +182,10 @@ def test_targets_beyond_the_limits_are_clamped_with_a_warning(tmp_path):
     assert mod.skills["A"].compile().keyframes[0].targets["laj2"] == -1
     imp = skl_to_skill(f)
     assert imp.ok and "setTarget laj2 -1 llj3 20  # .skl: EFF_LA2 -3, clamped to the limits" in imp.text
+
+
+def test_wait_zero_is_one_cycle():
+    mod, _ = load_skl_text("STARTSKILL A\nSTARTSTATE\nwait 0 end\nENDSTATE\nSTARTSTATE\nwait 0.1 end\nENDSTATE\nENDSKILL\n",
+                           "w.skl", {})
+    assert mod.ok and [d.code for d in mod.diagnostics] == ["X140"]
+    assert [k.wait for k in mod.skills["A"].compile().keyframes] == [0.02, 0.1]
