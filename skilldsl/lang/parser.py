@@ -7,6 +7,7 @@ Returns diagnostics, never raises for a mistake in the text.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 from lark import Lark, Token, Transformer, v_args
@@ -64,9 +65,20 @@ class _Build(Transformer):
         return ast.Name(str(tok), self._span(tok))
 
     # expressions
+    @staticmethod
+    def _number(tok: Token) -> float:
+        value = float(tok)
+        if not math.isfinite(value):
+            raise ValueError(f"the number {tok} is too large")
+        return value
+
     @v_args(meta=True)
     def num(self, meta, children):
-        return Num(self._span(meta), float(children[0]))
+        return Num(self._span(meta), self._number(children[0]))
+
+    @v_args(meta=True)
+    def negnum(self, meta, children):
+        return Num(self._span(meta), -self._number(children[0]))
 
     @v_args(meta=True)
     def var(self, meta, children):

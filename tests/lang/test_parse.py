@@ -78,3 +78,19 @@ def test_numbers_as_c_reads_them():
     mod = load_text("SKILL A\nKEYFRAME 1\nsetTarget llj3 .5 llj4 -5. llj5 1e1\nwait 2e-2\n")
     k = mod.skills["A"].compile().keyframes[0]
     assert (k.targets["llj3"], k.targets["llj4"], k.targets["llj5"], k.wait) == (0.5, -5.0, 10.0, 0.02)
+
+
+def test_range_bounds_stand_side_by_side():
+    mod = load_text("PARAM $x = -80 RANGE -120 -60\nPARAM $y = 2 RANGE (-2 * 3) +5\n"
+                    "SKILL A\nKEYFRAME 1\nsetTarget llj4 $x llj3 $y\nwait 1\n")
+    assert mod.ok, mod.diagnostics
+    assert (mod.params["x"].lo, mod.params["x"].hi) == (-120, -60)
+    assert (mod.params["y"].lo, mod.params["y"].hi) == (-6, 5)
+
+
+def test_a_number_too_large_is_a_located_error():
+    from skilldsl.lang.fmt import format_text
+    text = "SKILL A\nKEYFRAME 1\nsetTarget llj3 1e999\nwait 1\n"
+    (d,) = load_text(text).diagnostics
+    assert d.code == "E004" and d.span.line == 3
+    assert "1e999" in format_text(text)
