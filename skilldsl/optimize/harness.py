@@ -397,6 +397,13 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
             state["algo"] = pickle.dumps(algorithm)
             state["partial"] = {}
             checkpoint()
+            if outdir is not None:      # the learning curve so far, for long runs
+                from .outputs import plot_curve, write_curve_csv
+                write_curve_csv(outdir, state["curve"])
+                if state["gen"] % 5 == 0 and state["gen"] < generations:
+                    plot_curve(state["curve"], outdir / "curve.png", title=f"{algo} on {task.name} (seed {seed}, "
+                               f"generation {state['gen']} of {generations})", unit=task.unit,
+                               seed_fitness=state["seed_eval"])
             rep.generation(row)
         # 3. the answer, re-evaluated over fresh noise
         if state.get("final") is None:       # (a resumed finished run has it already)

@@ -38,16 +38,20 @@ def write_outputs(outdir: Path, result, space, write_params=None):
     write_params_toml(outdir / "best_params.toml", result.params, header)
     write_params_ut(outdir / "best_params.txt", result.params, header)
     _atomic_text(outdir / "summary.json", json.dumps(_clean(s), indent=2) + "\n")
+    write_curve_csv(outdir, result.curve)
+    if result.curve:
+        plot_curve(result.curve, outdir / "curve.png", title=f"{s['algo']} on {s['task']} (seed {s['seed']})",
+                   unit=s.get("unit", ""), final=s.get("final"), seed_fitness=s.get("seed_fitness"))
+
+
+def write_curve_csv(outdir: Path, curve):
     tmp = outdir / "curve.csv.tmp"
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, CURVE_FIELDS, extrasaction="ignore")
         w.writeheader()
-        for row in result.curve:
+        for row in curve:
             w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in CURVE_FIELDS})
     os.replace(tmp, outdir / "curve.csv")
-    if result.curve:
-        plot_curve(result.curve, outdir / "curve.png", title=f"{s['algo']} on {s['task']} (seed {s['seed']})",
-                   unit=s.get("unit", ""), final=s.get("final"), seed_fitness=s.get("seed_fitness"))
 
 
 def plot_curve(curve, path, *, title="", unit="", final=None, seed_fitness=None):
