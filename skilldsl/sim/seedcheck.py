@@ -105,13 +105,13 @@ def check_getup(sim, skills, name, runs, lying):
     ups = 0
     secs = []
     for s in range(runs):
-        r = sim.run(skills, [("Stand", 2.0)], s, recover=True, start=lying)
+        # one try: the get-up once, then Stand; no second attempt (recover=False)
+        r = sim.run(skills, [(name, 0.0), ("Stand", 2.0)], s, recover=False, start=lying)
         pos, _ = sim.torso_pose()
-        up = r.recovered >= 1 and not r.falls and pos[2] > 0.8 * sim.robot.standing_torso_z \
-            and abs(r.pitch_mean_deg) < 15
+        up = not r.falls and pos[2] > 0.8 * sim.robot.standing_torso_z and abs(r.pitch_mean_deg) < 15
         ups += up
         secs.append(r.sim_seconds)
-    return Check(name, f"from a fall on the {lying}, back to Stand (and still up 2 s later) in 9 of 10",
+    return Check(name, f"from a fall on the {lying}, back to Stand (and still up 2 s later), one try each, in 9 of 10",
                  ups >= math.ceil(0.9 * runs), {"runs": runs, "up": ups, "sim_seconds_mean": _r(np.mean(secs), 2)})
 
 
