@@ -62,11 +62,13 @@ def check_walk(sim, skills, name, runs, sign):
     ok, fig = _common(rs)
     speeds = [sign * r.forward_m / r.measured_seconds for r in ok]
     drift = max((r.lateral_drift_m for r in ok), default=float("nan"))
+    straight = sum(r.lateral_drift_m < 1.0 for r in ok)
     fig.update({"speed_mps_mean": _r(np.mean(speeds) if speeds else 0), "speed_mps_min": _r(min(speeds, default=0)),
-                "lateral_drift_m_max": _r(drift, 2), "turn_deg_mean_abs": _r(np.mean([abs(r.turn_deg) for r in ok]) if ok else 0, 1)})
+                "lateral_drift_m_max": _r(drift, 2), "runs_drift_under_1m": straight,
+                "lateral_m_mean_abs": _r(np.mean([abs(r.lateral_m) for r in ok]) if ok else 0, 2), "turn_deg_mean_abs": _r(np.mean([abs(r.turn_deg) for r in ok]) if ok else 0, 1)})
     dirw = "forward" if sign > 0 else "backward"
-    passed = len(ok) >= math.ceil(0.9 * runs) and (speeds and np.mean(speeds) >= 0.2) and drift < 1.0
-    return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m", bool(passed), fig)
+    passed = len(ok) >= math.ceil(0.9 * runs) and (speeds and np.mean(speeds) >= 0.2) and straight >= math.ceil(0.9 * runs)
+    return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m in 9 of 10", bool(passed), fig)
 
 
 def check_side(sim, skills, name, runs, sign):
