@@ -91,6 +91,8 @@ def cmd_sim(args) -> int:
               f"({res.turn_deg / res.measured_seconds if res.measured_seconds else 0:+.1f} deg/s)")
         falls = ", ".join(f"{t:.2f} s" for t in res.falls) or "none"
         print(f"  falls         {falls}" + (f" (recovered {res.recovered})" if res.falls else ""))
+        if start:
+            print(f"  get-up        started lying on the {start}: {'up' if res.recovered else 'did not get up'}")
         print(f"  torso pitch   mean {res.pitch_mean_deg:+.1f}, peak {res.pitch_peak_deg:.1f} deg;  "
               f"roll mean {res.roll_mean_deg:+.1f}, peak {res.roll_peak_deg:.1f} deg")
         print(f"  flight        {100 * res.flight_fraction:.1f}% of cycles   lateral drift {res.lateral_drift_m:.3f} m   "
