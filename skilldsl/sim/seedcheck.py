@@ -1,6 +1,6 @@
 """The seed skills' acceptance criteria (issue 3), measured over seeded noisy runs.
 
-    python -m skilldsl.sim.seedcheck [--runs 10] [--skill NAME ...] [--robot-type 0] [--format json]
+    python -m skilldsl.sim.seedcheck [--runs 10] [--first-seed 0] [--skill NAME ...] [--robot-type 0] [--format json]
 
 prints, per skill, the figures and whether the criterion holds; exit status 0 when all hold,
 1 otherwise. docs/skills.md records what it printed.
@@ -33,12 +33,19 @@ class Check:
         return {"skill": self.skill, "criterion": self.criterion, "passed": self.passed, "figures": self.figures}
 
 
+FIRST_SEED = 0
+
+
+def _seeds(runs):
+    return range(FIRST_SEED, FIRST_SEED + runs)
+
+
 def _r(v, n=3):
     return round(float(v), n)
 
 
 def check_stand(sim, skills, runs):
-    rs = [sim.run(skills, [("Stand", 1.0), ("Stand", STAND_SECONDS)], s, recover=False) for s in range(runs)]
+    rs = [sim.run(skills, [("Stand", 1.0), ("Stand", STAND_SECONDS)], s, recover=False) for s in _seeds(runs)]
     falls = sum(r.fell for r in rs)
     tilt = max(max(r.pitch_peak_deg, r.roll_peak_deg) for r in rs)
     return Check("Stand", "30 s without a fall, torso within 2 deg of level (after a 1 s settle)",
@@ -47,7 +54,7 @@ def check_stand(sim, skills, runs):
 
 
 def _loco(sim, skills, name, runs):
-    return [sim.run(skills, [("Stand", 0.5), (name, LOCO_SECONDS)], s, recover=False) for s in range(runs)]
+    return [sim.run(skills, [("Stand", 0.5), (name, LOCO_SECONDS)], s, recover=False) for s in _seeds(runs)]
 
 
 def _common(rs):
@@ -93,7 +100,7 @@ def check_turn(sim, skills, name, runs, sign):
 
 
 def check_kick(sim, skills, name, runs):
-    rs = [sim.run(skills, [("Stand", 1.0), (name, 4.0)], s, recover=False, ball=KICK_BALL[name]) for s in range(runs)]
+    rs = [sim.run(skills, [("Stand", 1.0), (name, 4.0)], s, recover=False, ball=KICK_BALL[name]) for s in _seeds(runs)]
     dist = [float(r.ball_displacement[0]) for r in rs]
     good = sum(d >= 1.5 for d in dist)
     fig = {"runs": runs, "ball_forward_m_mean": _r(np.mean(dist), 2), "ball_forward_m_min": _r(min(dist), 2),
@@ -106,7 +113,7 @@ def check_kick(sim, skills, name, runs):
 def check_getup(sim, skills, name, runs, lying):
     ups = 0
     secs = []
-    for s in range(runs):
+    for s in _seeds(runs):
         # one try: the get-up once, then Stand; no second attempt (recover=False)
         r = sim.run(skills, [(name, 0.0), ("Stand", 2.0)], s, recover=False, start=lying)
         pos, _ = sim.torso_pose()
@@ -117,7 +124,9 @@ def check_getup(sim, skills, name, runs, lying):
                  ups >= math.ceil(0.9 * runs), {"runs": runs, "up": ups, "sim_seconds_mean": _r(np.mean(secs), 2)})
 
 
-def run_checks(names=None, runs=10, robot_type=0, noise=True, progress=None) -> list[Check]:
+def run_checks(names=None, runs=10, robot_type=0, noise=True, progress=None, first_seed=0) -> list[Check]:
+    global FIRST_SEED
+    FIRST_SEED = first_seed
     from .load import library_skills
     from .simulator import Simulator
     sim = Simulator(robot_type=robot_type, noise=noise)
@@ -158,12 +167,14 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=10)
     ap.add_argument("--skill", action="append", metavar="NAME")
     ap.add_argument("--robot-type", type=int, default=0)
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds first..first+runs-1 (default 0)")
     ap.add_argument("--no-noise", action="store_true")
     ap.add_argument("--format", choices=("text", "json"), default="text")
     a = ap.parse_args(argv)
     try:
         checks = run_checks(a.skill, a.runs, a.robot_type, not a.no_noise,
-                            progress=None if a.format == "json" else (lambda c: print(_line(c), flush=True)))
+                            progress=None if a.format == "json" else (lambda c: print(_line(c), flush=True)),
+                            first_seed=a.first_seed)
     except KeyError as exc:
         print(f"seedcheck: {exc.args[0]}", file=sys.stderr)
         return 2
