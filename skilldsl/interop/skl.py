@@ -39,7 +39,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
 from ..lang import Module
 from ..lang import ast
-from ..lang.checker import check
+from ..lang.checker import check, walk_vars
 from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
 from ..lang.paramfile import read_many
@@ -342,7 +342,7 @@ class IKStatement:
 
     def skl_lines(self) -> list[str]:
         def vals(vs):
-            return " ".join(_ik_value(v) for v in vs)
+            return " ".join(ut_value(v) for v in vs)
         if self.kind == "curve":
             return ([f"STARTCURVE {self.leg}"] + [f"controlpoint {vals(p)} end" for p in self.points]
                     + ["ENDCURVE"])
@@ -359,7 +359,8 @@ class IKStatement:
         return d
 
 
-def _ik_value(e: Expr) -> str:
+def ut_value(e: Expr) -> str:
+    """An expression as a .skl value (compound ones in parentheses)."""
     if isinstance(e, Num):
         return fmt_number(e.value)
     if isinstance(e, Var):
@@ -380,16 +381,6 @@ class SklFile:
     param_comments: dict[str, str] = field(default_factory=dict)       # trailing comments of PARAM annotations
     vars_used: dict[str, Span] = field(default_factory=dict)           # $name -> first use
     var_uses: list[tuple[str, Span]] = field(default_factory=list)     # every use
-
-
-def _walk_vars(e: Expr):
-    if isinstance(e, Var):
-        yield e
-    elif isinstance(e, Neg):
-        yield from _walk_vars(e.operand)
-    elif isinstance(e, BinOp):
-        yield from _walk_vars(e.left)
-        yield from _walk_vars(e.right)
 
 
 def parse_skl(text: str, file: str = "<skl>") -> SklFile:
@@ -639,7 +630,7 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
 
 def _note_vars(sf: SklFile, exprs):
     for e in exprs:
-        for v in _walk_vars(e):
+        for v in walk_vars(e):
             sf.vars_used.setdefault(v.name, v.span)
             sf.var_uses.append((v.name, v.span))
 

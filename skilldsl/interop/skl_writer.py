@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic, warning
 from ..lang import Module, ast
-from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
+from ..lang.expr import BinOp, Expr, Neg, Num
 from ..lang.fmt import format_item
 from ..robot import RobotProfile
 from ..span import Span
-from .skl import ANNOTATION, IK_COMMENT, IK_PARAM, UT_CYCLE, load_skl_text, param_text
+from .skl import ANNOTATION, IK_COMMENT, IK_PARAM, UT_CYCLE, load_skl_text, param_text, ut_value
 
 PAIRS_PER_LINE = 6
 
@@ -39,17 +39,6 @@ class Exported:
     text: str
     values: dict[str, float]
     diagnostics: list[Diagnostic] = field(default_factory=list)
-
-
-def ut_value(e: Expr) -> str:
-    """An expression as a .skl value (compound ones in parentheses)."""
-    if isinstance(e, Num):
-        return fmt_number(e.value)
-    if isinstance(e, Var):
-        return f"${e.name}"
-    if isinstance(e, Neg) and isinstance(e.operand, Var):
-        return f"-${e.operand.name}"
-    return f"({e})"
 
 
 def effector(robot: RobotProfile, joint: str) -> str:
