@@ -160,3 +160,15 @@ def test_batched_rollout_matches_the_per_cycle_loop(noisy_sim, library):
         assert b.lateral_m == pytest.approx(r.lateral_m, abs=0.01)
         assert b.falls == r.falls and b.measured_seconds == pytest.approx(r.measured_seconds)
     assert batch[0].forward_m != batch[1].forward_m
+
+
+def test_recovery_gets_up_and_resumes_the_plan_entry(sim, library):
+    # the hips fold forward hard: the robot falls on its front, gets up, stands, tries again
+    topple = skill_from_frames(ROBOT, "Topple", [{"set": FLAT, "wait": 0.3},
+                                                 {"set": {"llj3": 100, "rlj3": 100, "llj5": -45, "rlj5": -45}, "wait": 1.5}])
+    skills = dict(library, Topple=topple)
+    res = sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=0, recover=True)
+    assert res.falls and res.recovered >= 1
+    assert res.sim_seconds > 3.3                    # the get-up took time out of the entry and past it
+    norec = sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=0, recover=False)
+    assert norec.falls == res.falls[:1] and norec.stopped_early
