@@ -62,6 +62,7 @@ class Executor:
         self.max_torque = robot.control.max_torque
         self.falls = FallDetector(robot.standing_torso_z)
         self._scales = np.ones(len(robot.joints))
+        self._scales_src = None
         self.command = np.array(self.data.qpos[sim.qadr], dtype=float)   # rad, commanded target
         self.desired = np.degrees(self.command)                          # deg, last desired target
         self.time = float(self.data.time)
@@ -89,8 +90,10 @@ class Executor:
         self.falls.reset()
 
     def _set_scales(self, scales: np.ndarray) -> None:
-        if np.array_equal(scales, self._scales):
+        if scales is self._scales_src or np.array_equal(scales, self._scales):
+            self._scales_src = scales
             return
+        self._scales_src = scales
         self._scales = scales.copy()
         m, ids = self.model, self.sim.act_ids
         m.actuator_gainprm[ids, 0] = self.kp * scales
@@ -106,8 +109,9 @@ class Executor:
         target = np.radians(desired)
         if self.sim.noise:
             target = target + self.sim.rng.normal(0.0, math.radians(self.sim.noise_cmd_deg), target.shape)
-        target = np.clip(target, self.lo, self.hi)
-        self.command = self.command + np.clip(target - self.command, -self.max_step, self.max_step)
+        target = np.minimum(np.maximum(target, self.lo), self.hi)
+        step = np.minimum(np.maximum(target - self.command, -self.max_step), self.max_step)
+        self.command = self.command + step
         d = self.data
         d.ctrl[self.sim.act_ids] = self.command
         mujoco.mj_step(self.model, d, nstep=self.nstep)
@@ -119,8 +123,9 @@ class Executor:
         pos = d.xpos[sim.torso_id].copy()
         R = d.xmat[sim.torso_id].reshape(3, 3)
         yaw, pitch, roll = torso_angles(R)
-        unstable = not np.isfinite(d.qpos).all() or abs(pos[2]) > 50
-        feet = d.sensordata[sim.touch_adr].copy()
-        sat = bool(np.any(np.abs(d.actuator_force[sim.act_ids]) >= 0.999 * self.max_torque))
+        unstable = not math.isfinite(float(d.qpos[sim.root_qadr + 2])) or abs(pos[2]) > 50 \
+            or not math.isfinite(float(d.qvel.sum()))
+        feet = d.sensordata[sim.touch_adr]
+        sat = bool(np.abs(d.actuator_force).max() >= 0.999 * self.max_torque)
         fallen, lying, direction = self.falls.update(self.time, pos[2], pitch, roll, bool(R[2, 0] < 0))
         return CycleState(self.time, pos, yaw, pitch, roll, feet, sat, fallen, lying, direction, unstable)

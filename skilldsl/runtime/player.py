@@ -90,13 +90,14 @@ class KeyframePlayer:
         return k, t - self._starts[k], npass
 
     def peek(self) -> tuple[np.ndarray, np.ndarray]:
-        """The (targets_deg, scales) of the next cycle, without advancing."""
+        """The (targets_deg, scales) of the next cycle, without advancing. The arrays are the
+        player's own (read-only: copy before changing them)."""
         sk = self.skill
         if sk is None or not sk.keyframes:
             return self._hold.copy(), self._ones.copy()
         t = self.time
         if not sk.loop and t >= self._duration - EPS:
-            return self._t[-1].copy(), self._s[-1].copy()
+            return self._t[-1], self._s[-1]
         k, into, npass = self.keyframe_at(t)
         target = self._t[k]
         if self._lin[k] and self._w[k] > EPS:
@@ -106,7 +107,7 @@ class KeyframePlayer:
                 prev = self._start_pose if npass == 0 else self._t[-1]
             a = min(1.0, (into + self.cycle) / self._w[k])
             target = prev + (target - prev) * a
-        return np.array(target, dtype=float), self._s[k].copy()
+        return target, self._s[k]
 
     def step(self) -> tuple[np.ndarray, np.ndarray]:
         out = self.peek()
