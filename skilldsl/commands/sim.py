@@ -54,9 +54,16 @@ def _plan(skills, name: str, seconds: float | None, lead_in: float):
     return plan
 
 
+class _BadOption(Exception):
+    pass
+
+
 def _simulator(args):
     from ..sim import Simulator
-    return Simulator(robot_type=args.robot_type, noise=not args.no_noise, timestep=args.timestep)
+    try:
+        return Simulator(robot_type=args.robot_type, noise=not args.no_noise, timestep=args.timestep)
+    except ValueError as exc:
+        raise _BadOption(f"--timestep: {exc}") from None
 
 
 def cmd_sim(args) -> int:
@@ -66,7 +73,10 @@ def cmd_sim(args) -> int:
     if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
         return _fail(f"--seconds must be a positive number, not {args.seconds}")
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
-    sim = _simulator(args)
+    try:
+        sim = _simulator(args)
+    except _BadOption as exc:
+        return _fail(str(exc))
     ball = None
     if args.ball is not None:
         ball = tuple(args.ball)
@@ -129,7 +139,7 @@ def cmd_render(args) -> int:
             plan = _plan(skills, args.skill, args.seconds, args.lead_in)
             n = R.video(sim, skills, plan, args.seed, out, fps=args.fps, width=args.width, height=args.height)
             print(f"wrote {out} ({n} frames)")
-    except R.RenderError as exc:
+    except (R.RenderError, _BadOption) as exc:
         return _fail(str(exc))
     except KeyboardInterrupt:
         return _fail("interrupted", 130)
@@ -144,7 +154,7 @@ def cmd_view(args) -> int:
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
     try:
         R.view(_simulator(args), skills, plan, args.seed)
-    except R.RenderError as exc:
+    except (R.RenderError, _BadOption) as exc:
         return _fail(str(exc))
     except KeyboardInterrupt:
         return 130

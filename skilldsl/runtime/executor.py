@@ -66,6 +66,8 @@ class Executor:
         self.command = np.array(self.data.qpos[sim.qadr], dtype=float)   # rad, commanded target
         self.desired = np.degrees(self.command)                          # deg, last desired target
         self.time = float(self.data.time)
+        import mujoco
+        self._badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
     # -- skills ----------------------------------------------------------------------------------
     def set_skill(self, skill: CompiledSkill) -> None:
@@ -124,7 +126,7 @@ class Executor:
         R = d.xmat[sim.torso_id].reshape(3, 3)
         yaw, pitch, roll = torso_angles(R)
         unstable = not math.isfinite(float(d.qpos[sim.root_qadr + 2])) or abs(pos[2]) > 50 \
-            or not math.isfinite(float(d.qvel.sum()))
+            or not math.isfinite(float(d.qvel.sum())) or d.warning[self._badqacc].number > 0
         feet = d.sensordata[sim.touch_adr]
         sat = bool(np.abs(d.actuator_force).max() >= 0.999 * self.max_torque)
         fallen, lying, direction = self.falls.update(self.time, pos[2], pitch, roll, bool(R[2, 0] < 0))

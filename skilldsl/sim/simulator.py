@@ -41,6 +41,8 @@ class Simulator:
                  robot: str | RobotProfile = "nao", integrator: str = "implicitfast",
                  noise_cmd_deg: float = NOISE_CMD_DEG, noise_init_deg: float = NOISE_INIT_DEG):
         import mujoco
+        if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and 1e-4 <= timestep <= 0.02):
+            raise ValueError(f"timestep must be between 0.0001 and 0.02 s, not {timestep}")
         self.robot = robot if isinstance(robot, RobotProfile) else load_robot(robot, robot_type)
         self.robot_type = self.robot.type
         self.noise = bool(noise)

@@ -57,3 +57,9 @@ def test_render_contact_sheet_and_gif(tmp_path):
 
 def test_render_bad_suffix(capsys):
     assert main(["render", WALK, "--skill", "WalkFront_S", "-o", "x.jpg"]) == 2
+
+
+def test_sim_bad_numbers_are_usage_errors(capsys):
+    assert main(["sim", WALK, "--skill", "WalkFront_S", "--timestep", "-1"]) == 2
+    assert "--timestep" in capsys.readouterr().err
+    assert main(["sim", WALK, "--skill", "WalkFront_S", "--seconds", "nan"]) == 2
