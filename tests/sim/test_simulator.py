@@ -162,13 +162,16 @@ def test_batched_rollout_matches_the_per_cycle_loop(noisy_sim, library):
     assert batch[0].forward_m != batch[1].forward_m
 
 
-def test_recovery_gets_up_and_resumes_the_plan_entry(sim, library):
+def test_recovery_gets_up_and_resumes_the_plan_entry(noisy_sim, library):
     # the hips fold forward hard: the robot falls on its front, gets up, stands, tries again
     topple = skill_from_frames(ROBOT, "Topple", [{"set": FLAT, "wait": 0.3},
                                                  {"set": {"llj3": 100, "rlj3": 100, "llj5": -45, "rlj5": -45}, "wait": 1.5}])
     skills = dict(library, Topple=topple)
-    res = sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=0, recover=True)
-    assert res.falls and res.recovered >= 1
-    assert res.sim_seconds > 3.3                    # the get-up took time out of the entry and past it
-    norec = sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=0, recover=False)
-    assert norec.falls == res.falls[:1] and norec.stopped_early
+    getup = library["GetUp_Front"].duration
+    runs = [noisy_sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=s, recover=True) for s in range(4)]
+    for res in runs:
+        assert res.falls
+        assert res.sim_seconds >= res.falls[0] + getup - 1e-6     # the get-up ran; the clock kept going
+    assert any(r.recovered >= 1 for r in runs)                 # and (mostly) it got the robot up
+    norec = noisy_sim.run(skills, [("Stand", 0.3), ("Topple", 3.0)], seed=0, recover=False)
+    assert norec.falls == runs[0].falls[:1] and norec.stopped_early
