@@ -190,8 +190,8 @@ class Simulator:
         A LOOP skill runs for its seconds; a one-shot runs to its end, then holds its last pose
         until its seconds have passed. On a fall, with recover=True and GetUp_Front / GetUp_Back
         (by fall direction) in `skills`, the get-up runs, then Stand (if given) for 0.5 s, then
-        the plan entry resumes from its first keyframe; the entry's clock keeps running. Without
-        recovery the run stops at the fall. `start="front"|"back"` starts lying down.
+        the plan entry resumes from its first keyframe while its time lasts; the entry's clock
+        keeps running. Without recovery, or when 3 get-up tries fail, the run stops there. `start="front"|"back"` starts lying down.
         Displacement, turn and gait statistics are measured from the start of plan entry
         `measure_from` (negative: counted from the end)."""
         plan = [(str(n), float(s)) for n, s in plan]
@@ -276,6 +276,8 @@ class Simulator:
                     res.falls.append(round(s.time, 4))
                     if recover and get_up(s.fall_direction, end):
                         res.recovered += 1
+                        if t >= end - 1e-9:
+                            break               # the entry's time went on the get-up: next entry
                         ex.set_skill(skill)
                     else:
                         stop = True
