@@ -2,6 +2,7 @@
 `mujoco.rollout` of the same model for the same number of physics steps with zero control.
 
     python benchmarks/bench_sim.py [--repeats 5] [--timestep 0.002 0.005]
+    python benchmarks/bench_sim.py --physics-table      # integrator x timestep: falls, speed, cost
 
 Prints one line per configuration: median over the repeats.
 """
@@ -81,12 +82,32 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
           f"{100 * (p / o - 1):+.0f}% over the replay of the same walk")
 
 
+def physics_table(seeds: int = 3) -> None:
+    """Stand 10 s and WalkFront_S 15 s per integrator and timestep: falls, speed, cost."""
+    skills = library_skills(0)
+    for integ in ("implicitfast", "Euler", "RK4"):
+        for ts in (0.002, 0.005, 0.01, 0.02):
+            sim = Simulator(0, noise=True, timestep=ts, integrator=integ)
+            t0 = time.perf_counter()
+            st = [sim.run(skills, [("Stand", 10.0)], s, recover=False) for s in range(seeds)]
+            wk = [sim.run(skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], s, recover=False) for s in range(seeds)]
+            wall = (time.perf_counter() - t0) / (2 * seeds)
+            speed = statistics.mean(r.forward_m / max(r.measured_seconds, 0.02) for r in wk)
+            print(f"{integ:12s} {ts * 1000:4.0f} ms  stand falls {sum(r.fell for r in st)}/{seeds}  "
+                  f"walk falls {sum(r.fell for r in wk)}/{seeds}, {speed:.3f} m/s  "
+                  f"unstable {sum(r.unstable for r in st + wk)}  {wall * 1000:.0f} ms per run", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=15.0)
     ap.add_argument("--timestep", type=float, nargs="+", default=[0.002, 0.005])
+    ap.add_argument("--physics-table", action="store_true", help="falls, speed and cost per integrator x timestep")
     a = ap.parse_args()
+    if a.physics_table:
+        physics_table()
+        return
     print(f"mujoco {mujoco.__version__}, one thread, median of {a.repeats}")
     for ts in a.timestep:
         bench(ts, a.repeats, a.seconds)
