@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lang.expr import EvalError, Expr
+from .expr import EvalError, Expr
 from .params import ParamSpace
 from .robot import RobotProfile
 
