@@ -189,9 +189,12 @@ def cmd_evaluate(args) -> int:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
         return _err(str(e))
+    from ..optimize import RunError
     try:
         with handle:
             s = evaluate(task, values, runs=args.runs, seed=args.seed, executor=handle)
+    except RunError as e:
+        return _err(str(e))
     except Interrupted:
         print("interrupted", file=sys.stderr)
         return 130

@@ -476,6 +476,8 @@ def evaluate(task, values: dict, *, runs: int = REEVAL_RUNS, seed: int = 0, exec
         try:
             res = dispatch(task, jobs, handle)
         except _Partial as p:
+            if p.reason:
+                raise RunError(p.reason) from None
             raise Interrupted(stats([p.done[i] for i in sorted(p.done)], task.penalty) if p.done else None) from None
         for r in res:
             if r.get("error"):
