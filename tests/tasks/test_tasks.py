@@ -93,9 +93,9 @@ def test_a_fall_costs_time_in_walk_front():
     t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S")
     sp = t.space()
     x = sp.defaults.copy()
-    x[sp.index("lhip1")] = sp.upper[sp.index("lhip1")]     # a wild step: the robot falls
+    x[sp.index("lankle1")] = sp.lower[sp.index("lankle1")]   # a wild step: the robot falls
     e = t.evaluate(sp.mapping(x), 0)
-    assert e.info["fell"]
+    assert e.info["fell"] and e.info["falls"] >= 1
     assert e.fitness < t.evaluate(sp.mapping(sp.defaults), 0).fitness
 
 
