@@ -205,14 +205,18 @@ def stats(results: list, penalty: float | None = None) -> dict:
     return out
 
 
-def verdict(final: dict, max_falls: int = 1) -> str:
+def verdict(final: dict, max_fall_rate: float = 0.1) -> str:
+    """"ok", or "NOT A RESULT" when the answer fell in more than 1 of every 10 re-evaluation
+    runs, rounded to the nearest whole fall (1 of 10 or of 9, 3 of 30 allowed)."""
     falls = final.get("falls")
     if falls is None:
         return "ok"
-    if falls > max_falls:
-        return (f"NOT A RESULT: the answer fell in {falls} of {final['runs']} re-evaluation runs "
-                f"(more than {max_falls} allowed)")
-    return "ok" if falls == 0 else f"ok ({falls} fall in {final['runs']} re-evaluation runs)"
+    runs = int(final.get("runs") or 0)
+    allowed = int(runs * max_fall_rate + 0.5)      # 1 of 10 (or 9), 3 of 30
+    if falls > allowed:
+        return (f"NOT A RESULT: the answer fell in {falls} of {runs} re-evaluation runs "
+                f"(at most {allowed} allowed: 1 in 10)")
+    return "ok" if falls == 0 else f"ok ({falls} fall(s) in {runs} re-evaluation runs)"
 
 
 # ---------------------------------------------------------------------------------------------

@@ -32,3 +32,10 @@ def test_a_result_that_falls_in_more_than_one_of_ten_is_not_a_result():
     s1 = stats(runs[1:])
     assert s1["falls"] == 1 and verdict(s1).startswith("ok")
     assert verdict(stats([{"fitness": 1.0, "info": {}}] * 3)) == "ok"       # tasks without falls
+
+
+def test_verdict_allows_one_fall_in_ten_at_any_run_count():
+    assert verdict({"falls": 3, "runs": 30}).startswith("ok")
+    assert verdict({"falls": 4, "runs": 30}).startswith("NOT A RESULT")
+    assert verdict({"falls": 2, "runs": 10}).startswith("NOT A RESULT")
+    assert verdict({"falls": 0, "runs": 5}) == "ok"
