@@ -42,6 +42,7 @@ from ..lang import ast
 from ..lang.checker import check, walk_vars
 from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
+from ..lang.parser import readable_terminal
 from ..lang.paramfile import read_many
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
@@ -287,13 +288,7 @@ class _Build(Transformer):
 
 
 def _readable(term: str) -> str:
-    if term in _READABLE:
-        return _READABLE[term]
-    try:
-        pat = _lark().get_terminal(term).pattern
-    except KeyError:
-        return term
-    return f"'{pat.value}'" if pat.type == "str" else term.lower()
+    return readable_terminal(term, _lark(), _READABLE)
 
 
 def _syntax_error(exc: UnexpectedInput, tx: _Text, base: int, chunk: str) -> Diagnostic:

@@ -33,16 +33,19 @@ def _lark() -> Lark:
     return Lark(grammar_text("skill"), parser="lalr", propagate_positions=True, maybe_placeholders=True)
 
 
-def _readable(term: str) -> str:
-    if term in _READABLE:
-        return _READABLE[term]
+def readable_terminal(term: str, lark: Lark | None = None, names: dict[str, str] | None = None) -> str:
+    """How a grammar terminal reads in a message ("a name", "'end'") for `lark`'s grammar."""
+    names = _READABLE if names is None else names
+    if term in names:
+        return names[term]
     try:
-        pat = _lark().get_terminal(term).pattern
+        pat = (lark or _lark()).get_terminal(term).pattern
     except KeyError:
         return term
     if pat.type == "str":
         return f"'{pat.value}'"
     return term.lower()
+
 
 
 class _Build(Transformer):
@@ -185,7 +188,7 @@ def _syntax_error(exc: UnexpectedInput, file: str, lineno: int, text: str) -> Di
         return error("E001", f"unexpected character '{ch}'", Span(file, lineno, col, lineno, col + 1),
                      "names are letters, digits and '_'; parameters start with '$'; comments with '#'", text)
     if isinstance(exc, UnexpectedEOF):
-        exp = sorted({_readable(t) for t in exc.expected})
+        exp = sorted({readable_terminal(t) for t in exc.expected})
         end = len(text.rstrip()) + 1
         return error("E002", "this line ends too early", Span(file, lineno, end),
                      f"expected {', '.join(exp[:6])}", text)
@@ -193,7 +196,7 @@ def _syntax_error(exc: UnexpectedInput, file: str, lineno: int, text: str) -> Di
     tok = exc.token
     if tok.type == "$END":
         col = len(text.split("#", 1)[0].rstrip()) + 1
-    exp = sorted({_readable(t) for t in exc.expected if not t.startswith("__")} or {"?"})
+    exp = sorted({readable_terminal(t) for t in exc.expected if not t.startswith("__")} or {"?"})
     first = text.split("#", 1)[0].split()
     if tok.type == "NAME" and first and col == text.index(first[0]) + 1:
         hint = did_you_mean(str(tok), KEYWORDS) or f"a line starts with one of: {', '.join(KEYWORDS)}"
