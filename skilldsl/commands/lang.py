@@ -108,11 +108,17 @@ def _skills(mod: Module, name: str | None):
     return [mod.skills[name]], 0
 
 
-def cmd_params(args) -> int:
+def _load_skills(args):
+    """The file of `args.file` and its skills (all, or `args.skill`), or an exit code."""
     mod, rc = _load_one(args)
     if mod is None:
-        return rc
+        return None, None, rc
     skills, rc = _skills(mod, args.skill)
+    return mod, skills, rc
+
+
+def cmd_params(args) -> int:
+    mod, skills, rc = _load_skills(args)
     if skills is None:
         return rc
     space = skills[0].params.merge(*(s.params for s in skills[1:])) if skills else mod.params
@@ -141,10 +147,7 @@ def cmd_params(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    mod, rc = _load_one(args)
-    if mod is None:
-        return rc
-    skills, rc = _skills(mod, args.skill)
+    mod, skills, rc = _load_skills(args)
     if skills is None:
         return rc
     compiled = [s.compile() for s in skills]

@@ -26,14 +26,13 @@ PARAM with RANGE/SIGMA/UNIT, LOOP, KEYFRAME n LINEAR) that this reader applies.
 from __future__ import annotations
 
 import bisect
-import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
@@ -42,7 +41,7 @@ from ..lang import ast
 from ..lang.checker import check, walk_vars
 from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
-from ..lang.parser import readable_terminal
+from ..lang.parser import ExprBuilder, readable_terminal
 from ..lang.paramfile import read_many
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
@@ -160,7 +159,7 @@ def _chunks(text: str) -> tuple[list[_Chunk], list[tuple[int, str]]]:
 # ---------------------------------------------------------------------------------------------
 # One item -> (kind, payload)
 
-class _Build(Transformer):
+class _Build(ExprBuilder):
     def __init__(self, tx: _Text, base: int, chunk: str, diags: list):
         super().__init__()
         self.tx, self.base, self.chunk, self.diags = tx, base, chunk, diags
@@ -176,28 +175,10 @@ class _Build(Transformer):
         return ast.Name(str(tok), self._span(tok))
 
     @v_args(meta=True)
-    def num(self, meta, children):
-        v = float(children[0])
-        if not math.isfinite(v):
-            raise ValueError(f"{children[0]} is too large for a number")
-        return Num(self._span(meta), v)
-
-    @v_args(meta=True)
-    def var(self, meta, children):
-        return Var(self._span(meta), str(children[0])[1:])
-
-    @v_args(meta=True)
     def signed_var(self, meta, children):
         tok = str(children[0])
         v = Var(self._span(meta), tok[2:])
         return Neg(self._span(meta), v) if tok[0] == "-" else v
-
-    @v_args(meta=True)
-    def neg(self, meta, children):
-        (x,) = children
-        if isinstance(x, Num):
-            return Num(self._span(meta), -x.value)
-        return Neg(self._span(meta), x)
 
     def _bin(op):  # noqa: N805
         @v_args(meta=True)

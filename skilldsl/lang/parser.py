@@ -48,26 +48,9 @@ def readable_terminal(term: str, lark: Lark | None = None, names: dict[str, str]
 
 
 
-class _Build(Transformer):
-    """Parse tree of one line -> (kind, payload) item with spans in file coordinates."""
+class ExprBuilder(Transformer):
+    """Expression trees from parse trees; subclasses give `_span(token_or_meta)`."""
 
-    def __init__(self, file: str, line: int):
-        super().__init__()
-        self.file = file
-        self.line = line
-
-    def _span(self, tok_or_meta) -> Span:
-        if isinstance(tok_or_meta, Token):
-            return Span(self.file, self.line, tok_or_meta.column, self.line, tok_or_meta.end_column)
-        m = tok_or_meta
-        if getattr(m, "empty", True):
-            return Span(self.file, self.line, 1)
-        return Span(self.file, self.line, m.column, self.line, m.end_column)
-
-    def _name(self, tok: Token) -> ast.Name:
-        return ast.Name(str(tok), self._span(tok))
-
-    # expressions
     @staticmethod
     def _number(tok: Token) -> float:
         value = float(tok)
@@ -101,6 +84,26 @@ class _Build(Transformer):
         return f
 
     add, sub, mul, div = _bin("+"), _bin("-"), _bin("*"), _bin("/")
+
+
+class _Build(ExprBuilder):
+    """Parse tree of one line -> (kind, payload) item with spans in file coordinates."""
+
+    def __init__(self, file: str, line: int):
+        super().__init__()
+        self.file = file
+        self.line = line
+
+    def _span(self, tok_or_meta) -> Span:
+        if isinstance(tok_or_meta, Token):
+            return Span(self.file, self.line, tok_or_meta.column, self.line, tok_or_meta.end_column)
+        m = tok_or_meta
+        if getattr(m, "empty", True):
+            return Span(self.file, self.line, 1)
+        return Span(self.file, self.line, m.column, self.line, m.end_column)
+
+    def _name(self, tok: Token) -> ast.Name:
+        return ast.Name(str(tok), self._span(tok))
 
     # items
     def start(self, children):

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from .. import lang as _lang  # noqa: F401  (imported before skill.py, which needs it)
 from ..robot import RobotProfile
 from ..skill import CompiledSkill, Keyframe
 
