@@ -31,6 +31,17 @@ def _io_failed(diags) -> bool:
     return any(d.code == "G002" for d in diags)
 
 
+def _load_readable(path):
+    """The agent and its errors, or (None, errors) after printing them when it cannot be read."""
+    from ..graph import load_agent
+    agent = load_agent(path)
+    errs = [d for d in agent.diagnostics if d.is_error]
+    if _io_failed(errs):
+        _print_diags(errs, "text", sys.stderr)
+        return None, errs
+    return agent, errs
+
+
 def cmd_check(args) -> int:
     from ..graph import check, load_agent
     all_diags, unreadable = [], False
@@ -50,12 +61,9 @@ def cmd_check(args) -> int:
 
 
 def cmd_render(args) -> int:
-    from ..graph import load_agent
     from ..graph.render import RenderError, load_stats, render
-    agent = load_agent(args.agent)
-    diags = [d for d in agent.diagnostics if d.is_error]
-    if _io_failed(diags):
-        _print_diags(diags, "text", sys.stderr)
+    agent, diags = _load_readable(args.agent)
+    if agent is None:
         return 2
     if diags:   # draw what can be drawn, but say what is wrong with it
         _print_diags(diags, "text", sys.stderr)
@@ -93,11 +101,9 @@ def _format_from_suffix(path):
 
 
 def cmd_route(args) -> int:
-    from ..graph import find_route, load_agent
-    agent = load_agent(args.agent)
-    errs = [d for d in agent.diagnostics if d.is_error]
-    if _io_failed(errs):
-        _print_diags(errs, "text", sys.stderr)
+    from ..graph import find_route
+    agent, errs = _load_readable(args.agent)
+    if agent is None:
         return 2
     path, diags = find_route(agent, args.current, args.wanted)
     if args.format == "json":

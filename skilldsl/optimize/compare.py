@@ -136,10 +136,7 @@ def draw_figures(result, curves, out: Path, unit: str) -> list[str]:
             ax.legend(fontsize=8)
         ax.set_ylabel(f"re-evaluated fitness ({unit})")
         ax.set_title(f"{result['task']}: {result['budget']} simulations, {result['reps']} repetition(s)")
-        fig.tight_layout()
-        fig.savefig(out / "fig3a.png", dpi=110)
-        plt.close(fig)
-        figs.append(str(out / "fig3a.png"))
+        figs.append(_save(plt, fig, out / "fig3a.png"))
         fig, ax = plt.subplots(figsize=(7, 4))
         for a, cs in curves.items():
             n = min(len(c) for c in cs)
@@ -157,10 +154,7 @@ def draw_figures(result, curves, out: Path, unit: str) -> list[str]:
         ax.set_title("learning curves (mean over repetitions ± s.e.)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "fig3c.png", dpi=110)
-        plt.close(fig)
-        figs.append(str(out / "fig3c.png"))
+        figs.append(_save(plt, fig, out / "fig3c.png"))
     if result.get("configs"):
         rows = result["configs"]
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -170,11 +164,15 @@ def draw_figures(result, curves, out: Path, unit: str) -> list[str]:
         ax.set_xlabel("generations x population x averaging")
         ax.set_ylabel(f"re-evaluated fitness ({unit})")
         ax.set_title(f"CMA-ES configurations at {result['budget']} simulations")
-        fig.tight_layout()
-        fig.savefig(out / "fig3b.png", dpi=110)
-        plt.close(fig)
-        figs.append(str(out / "fig3b.png"))
+        figs.append(_save(plt, fig, out / "fig3b.png"))
     return figs
+
+
+def _save(plt, fig, path) -> str:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
 
 
 __all__ = ["compare_algorithms", "parse_configs", "scaled_config", "Interrupted"]

@@ -146,28 +146,28 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
             for f in finished:
                 _collect(f, futures[f], results, on_result)
     except KeyboardInterrupt:
-        for f, c in futures.items():
-            if f.done() and not f.cancelled() and c[0] not in results:
-                try:
-                    _collect(f, c, results, None)
-                except Exception:  # noqa: BLE001
-                    pass
-            else:
-                f.cancel()
+        _salvage(futures, results, cancel_rest=True)
         raise _Partial(results) from None
     except BrokenExecutor as e:
-        for f, c in futures.items():
-            if f.done() and not f.cancelled() and c[0] not in results:
-                try:
-                    _collect(f, c, results, None)
-                except Exception:  # noqa: BLE001
-                    pass
+        _salvage(futures, results)
         raise _Partial(results, f"the executor broke ({type(e).__name__}: {e}); "
                                 f"a worker process probably died") from None
     for f, c in futures.items():
         if c[0] not in results:
             _collect(f, c, results, on_result)
     return [results[i] for i in range(len(jobs))]
+
+
+def _salvage(futures, results, cancel_rest: bool = False) -> None:
+    """Keep every finished evaluation when a run stops early; cancel the rest if asked."""
+    for f, c in futures.items():
+        if f.done() and not f.cancelled() and c[0] not in results:
+            try:
+                _collect(f, c, results, None)
+            except Exception:  # noqa: BLE001 - a failed one is simply not kept
+                pass
+        elif cancel_rest and not f.done():
+            f.cancel()
 
 
 def _collect(fut, idx, results, on_result):
