@@ -218,6 +218,7 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
     lark = _lark()
     skill: ast.SkillDecl | None = None
     frame: ast.KeyframeDecl | None = None
+    loop_in_frame = None   # (span, line) of a LOOP after the current keyframe's head
     for lineno, raw in enumerate(text.splitlines(), start=1):
         code, _, comment = raw.partition("#")
         comment = ("#" + comment) if _ else None
@@ -255,21 +256,22 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
                 diags.append(error("E012", "PARAM inside a keyframe", node.span,
                                    "declare parameters before the skill's first KEYFRAME (or at file level)", raw))
         elif kind == "skill":
-            skill, frame = node, None
+            skill, frame, loop_in_frame = node, None, None
             tree.skills.append(node)
         elif kind == "loop":
             if skill is None:
                 diags.append(error("E013", "LOOP outside a skill", node, "put LOOP under a SKILL line", raw))
-            elif frame is not None:
-                diags.append(error("E014", "LOOP inside a keyframe", node,
-                                   "LOOP belongs right under the SKILL line, before the first KEYFRAME", raw))
             else:
-                skill.loop = node
+                # LOOP is a property of the skill, accepted anywhere in it outside a keyframe's
+                # statements; one followed by a statement of the same keyframe is E014 (below).
+                skill.loop = skill.loop or node
+                if frame is not None:
+                    loop_in_frame = (node, raw)
         elif kind == "keyframe":
             if skill is None:
                 diags.append(error("E015", "KEYFRAME outside a skill", node.span, "start a skill with SKILL <name>", raw))
                 continue
-            frame = node
+            frame, loop_in_frame = node, None
             skill.keyframes.append(node)
         elif kind == "stmt":
             if frame is None:
@@ -277,5 +279,13 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
                 diags.append(error("E016", f"{node.kind} {where}", node.span,
                                    "statements belong to a keyframe: add a KEYFRAME <n> line above", raw))
                 continue
+            if loop_in_frame is not None:
+                span, line = loop_in_frame
+                diags.append(error("E014", "LOOP among a keyframe's statements", span,
+                                   "LOOP belongs to the skill: put it under the SKILL line or after the "
+                                   "keyframe's last statement", line))
+                if skill.loop is span:
+                    skill.loop = None
+                loop_in_frame = None
             frame.statements.append(node)
     return tree, diags
