@@ -38,17 +38,17 @@ def walk_vars(e: Expr) -> Iterator[Var]:
         yield from walk_vars(e.right)
 
 
-def interval(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
-    """Bounds of `e` when each parameter ranges over its RANGE; None if unknown."""
+def _interval_arith(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
+    """Plain interval arithmetic (each occurrence of a parameter ranges on its own); None if unknown."""
     if isinstance(e, Num):
         return (e.value, e.value)
     if isinstance(e, Var):
         return ranges.get(e.name)
     if isinstance(e, Neg):
-        r = interval(e.operand, ranges)
+        r = _interval_arith(e.operand, ranges)
         return None if r is None else (-r[1], -r[0])
     if isinstance(e, BinOp):
-        a, b = interval(e.left, ranges), interval(e.right, ranges)
+        a, b = _interval_arith(e.left, ranges), _interval_arith(e.right, ranges)
         if a is None or b is None:
             return None
         if e.op == "+":
@@ -62,6 +62,59 @@ def interval(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float,
         p = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
         return (min(p), max(p))
     return None
+
+
+def _linear_form(e: Expr) -> tuple[float, dict[str, float], list[tuple[float, Expr]]]:
+    """`e` as constant + sum(coef * $param) + sum(coef * non-linear part)."""
+    if isinstance(e, Num):
+        return e.value, {}, []
+    if isinstance(e, Var):
+        return 0.0, {e.name: 1.0}, []
+    if isinstance(e, Neg):
+        c, lin, rest = _linear_form(e.operand)
+        return -c, {k: -v for k, v in lin.items()}, [(-k, x) for k, x in rest]
+    if isinstance(e, BinOp):
+        a, b = _linear_form(e.left), _linear_form(e.right)
+        if e.op in "+-":
+            s = 1.0 if e.op == "+" else -1.0
+            lin = dict(a[1])
+            for k, v in b[1].items():
+                lin[k] = lin.get(k, 0.0) + s * v
+            return a[0] + s * b[0], lin, a[2] + [(s * k, x) for k, x in b[2]]
+        const_a, const_b = not a[1] and not a[2], not b[1] and not b[2]
+        if e.op == "*" and (const_a or const_b):
+            f, (c, lin, rest) = (a[0], b) if const_a else (b[0], a)
+            return f * c, {k: f * v for k, v in lin.items()}, [(f * k, x) for k, x in rest]
+        if e.op == "/" and const_b and b[0] != 0:
+            f = 1.0 / b[0]
+            return a[0] * f, {k: v * f for k, v in a[1].items()}, [(k * f, x) for k, x in a[2]]
+    return 0.0, {}, [(1.0, e)]
+
+
+def interval(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
+    """Bounds of `e` when each parameter ranges over its RANGE; None if unknown.
+
+    The part of `e` that is affine in the parameters gets exact bounds (each parameter's
+    coefficients collected, so `2 * $a - $a` is `$a`); only the non-linear parts fall back to
+    interval arithmetic, which may overestimate but never underestimates.
+    """
+    const, lin, rest = _linear_form(e)
+    lo = hi = const
+    for name, coef in lin.items():
+        if coef == 0:
+            continue
+        r = ranges.get(name)
+        if r is None:
+            return None
+        lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
+    for coef, part in rest:
+        if coef == 0:
+            continue
+        r = _interval_arith(part, ranges)
+        if r is None:
+            return None
+        lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
+    return (lo, hi)
 
 
 def _const(e: Expr | None) -> float | None:
