@@ -58,8 +58,9 @@ def fcp_id(joint: str) -> int:
 @dataclass
 class Move:
     joint: str
-    angle: float              # ours (sign converted), degrees
+    angle: float              # ours (sign converted, clamped to the joint's limits), degrees
     span: Span
+    shipped: float | None = None   # FC Portugal's angle as written, when the limits clamped it
 
 
 @dataclass
@@ -179,7 +180,15 @@ def parse_behavior(text: str, file: str = "<xml>", robot: RobotProfile | None = 
             if any(m.joint == joint for m in slot.moves):
                 warn("X254", f"joint id {i} ({joint}) moves twice in one slot: the last one counts", sp)
                 slot.moves = [m for m in slot.moves if m.joint != joint]
-            slot.moves.append(Move(joint, from_fcp(joint, angle), sp))
+            ours = from_fcp(joint, angle)
+            lim = robot.joint(joint)
+            clamped = lim.clamp(ours)
+            if clamped != ours:    # FC Portugal ships such targets; the league's server clamps them
+                conv = f" (ours {fmt_number(ours)})" if joint in FCP_NEGATED else ""
+                warn("X255", f"id {i} ({joint}, {lim.function}): angle {fmt_number(angle)}{conv} is beyond the "
+                             f"limits {fmt_number(lim.lo)}..{fmt_number(lim.hi)}: clamped to {fmt_number(clamped)}", sp,
+                     "the league's server clamps targets to the limits too; import writes the clamped value")
+            slot.moves.append(Move(joint, clamped, sp, angle if clamped != ours else None))
         else:
             warn("X252", f"<{name}> inside <{parent}> is not part of a slot behaviour: ignored", sp,
                  "a behaviour holds <slot delta=...> elements, each holding <move id=... angle=.../>")
@@ -319,7 +328,11 @@ def write_skill(behaviors: list[Behavior], robot: RobotProfile) -> str:
             num = s.keyframe if s.keyframe is not None else n
             out += ["", f"KEYFRAME {num}{' LINEAR' if s.interp == 'linear' else ''}"]
             for i in range(0, len(s.moves), 6):
-                out.append("setTarget " + " ".join(f"{m.joint} {fmt_number(m.angle)}" for m in s.moves[i:i + 6]))
+                line = "setTarget " + " ".join(f"{m.joint} {fmt_number(m.angle)}" for m in s.moves[i:i + 6])
+                shipped = [f"{m.joint} {fmt_number(m.shipped)}" for m in s.moves[i:i + 6] if m.shipped is not None]
+                if shipped:
+                    line += f"  # FC Portugal: {', '.join(shipped)}, clamped to the limits"
+                out.append(line)
             out.append(f"wait {fmt_number(s.delta)}")
     return "\n".join(out) + "\n"     # canonical as `skilldsl fmt` writes it (tested)
 
