@@ -4,10 +4,14 @@ Rules: keywords in their documented spelling (SKILL, KEYFRAME, LOOP, PARAM, ROBO
 setTarget, increaseTarget, setScale, wait); single spaces; compound values in parentheses;
 no trailing `end` except on reset (as the paper writes it); no indentation; one blank line
 before each KEYFRAME, two before each SKILL after the first; runs of blank lines collapsed;
-comments kept where they were (full-line or trailing).
+comments kept where they were (full-line or trailing); a trailing comment sits two spaces after
+its code, or, where the source aligned comments in a column, in that column (the block of
+comments aligned with it moves right together when a formatted line is longer).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from . import ast
 from .expr import BinOp, Expr, Neg
@@ -72,6 +76,9 @@ def format_text(text: str, file: str = "<text>") -> str:
             out.extend([""] * n)
 
     pending_comments: list[str] = []
+    raws = text.splitlines()
+    trailing: list[_Trailing] = []
+    skills_seen = 0
     for line in tree.lines:
         if line.item is None:
             if line.comment is not None:
@@ -94,9 +101,60 @@ def format_text(text: str, file: str = "<text>") -> str:
         pending_comments = []
         s = format_item(line.item)
         if line.comment:
-            s += "  " + line.comment
+            raw = raws[line.number - 1] if line.number <= len(raws) else ""
+            col = raw.find("#")
+            trailing.append(_Trailing(len(out), line.number, s, line.comment, col,
+                                      col - len(raw[:col].rstrip()), skills_seen + (kind == "skill")))
+        if kind == "skill":
+            skills_seen += 1
         out.append(s)
     out.extend(pending_comments)
+    _place_comments(out, trailing)
     while out and out[-1] == "":
         out.pop()
     return "\n".join(out) + "\n" if out else ""
+
+
+@dataclass
+class _Trailing:
+    index: int        # in the output
+    line: int         # in the source
+    code: str
+    comment: str
+    col: int          # the comment's column in the source (0-based)
+    gap: int          # spaces between the code and the comment in the source
+    skill: int        # which skill (0: before the first)
+
+
+NEAR = 4              # comments within this many columns of each other count as aligned
+
+
+def _place_comments(out: list[str], trailing: list[_Trailing]) -> None:
+    """Trailing comments: two spaces after the code, or, where the source aligned two or more
+    of them in a column (within NEAR columns, in one skill), that column for all of them,
+    pushed right as a whole when a formatted line is longer."""
+    groups: list[list[_Trailing]] = []
+    for t in trailing:
+        if t.gap <= 2:
+            continue
+        g = groups[-1] if groups else None
+        if g and g[-1].skill == t.skill and max(abs(t.col - u.col) for u in g) <= NEAR:
+            g.append(t)
+        else:
+            groups.append([t])
+    by_line = {t.line: g for g in groups for t in g}
+    for t in trailing:   # the longest line of an aligned block has two spaces: it belongs to the block
+        if t.gap <= 2:
+            for n in (t.line - 1, t.line + 1):
+                g = by_line.get(n)
+                if g and g[0].skill == t.skill and max(abs(t.col - u.col) for u in g) <= NEAR:
+                    g.append(t)
+                    by_line[t.line] = g
+                    break
+    for t in trailing:
+        g = by_line.get(t.line)
+        if g is None or len(g) < 2:   # a lone padded comment is aligned with nothing
+            out[t.index] = t.code + "  " + t.comment
+        else:
+            col = max(max(u.col for u in g), max(len(u.code) + 2 for u in g))
+            out[t.index] = t.code.ljust(col) + t.comment
