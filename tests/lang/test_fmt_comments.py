@@ -54,3 +54,11 @@ def test_code_longer_than_the_column_pushes_the_whole_group():
     out = format_text(src)
     a, b = cols(out, "setTarget")
     assert a == b == len("setTarget llj3 (1 + 2 + 3 + 4 + 5 + 6)") + 2
+
+
+def test_the_library_is_formatted():
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    for f in sorted((root / "library" / "skills").glob("*.skill")):
+        text = f.read_text()
+        assert format_text(text) == text, f"{f.name}: run skilldsl fmt {f.relative_to(root)}"
