@@ -12,32 +12,43 @@
   gives the same numbers on any executor and any number of workers.
 - A checkpoint after every generation, written atomically (temp file + os.replace). Ctrl-C
   writes one too, including the evaluations of the unfinished generation already done, so
-  `resume=True` loses nothing and ends exactly where an uninterrupted run would.
-- An evaluation that raises, returns NaN/inf or a blown-up value is logged with a warning and
-  scored `task.penalty`; it never ends the run.
+  `resume=True` loses nothing and ends exactly where an uninterrupted run would. The checkpoint
+  is data only (checkpoint.json; the algorithm is rebuilt by replaying its ask/tell history, see
+  checkpoint.py): a run folder from elsewhere cannot run code.
+- A fresh run goes only into a missing or empty folder; nothing the tool did not write is
+  deleted or overwritten, and a resume refuses an evaluation log that is not what the run wrote.
+- An evaluation that raises, returns NaN/inf or a blown-up value, or runs past the wall-time
+  limit (`eval_timeout`, default 60 s), is logged with a warning and scored `task.penalty`; it
+  never ends the run.
+- The run's phases are objects (SeedPhase, SearchPhase, FinalPhase) over one shared _Run; its
+  checkpoint is a CheckpointStore and its log an EvaluationLog.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
-import pickle
+import signal
 import sys
+import threading
 import time
 import traceback
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..params import ParamSpace
+from . import checkpoint as ckpt
 from .algorithms import make_algorithm
+from .checkpoint import CHECKPOINT, FORMAT, LEGACY_CHECKPOINT
 from .executors import ExecutorHandle, make_executor
 
-CHECKPOINT = "checkpoint.pkl"
-FORMAT = 1
 REEVAL_RUNS = 10
+EVAL_TIMEOUT = 60.0        # wall seconds one simulation may take (a walk takes about 0.25 s)
 
 
 class RunError(Exception):
@@ -69,30 +80,131 @@ def derive_seed(master: int, *key: int) -> int:
 # ---------------------------------------------------------------------------------------------
 # Evaluations (run in workers)
 
-def run_jobs(task, jobs):
+class EvaluationTimeout(BaseException):
+    """Raised inside an evaluation that ran past its wall-time limit (a BaseException, so that a
+    task's own `except Exception` cannot swallow it)."""
+
+
+def _on_alarm(signum, frame):
+    raise EvaluationTimeout
+
+
+@contextmanager
+def _wall_limit(seconds):
+    """Interrupt the body after `seconds` of wall time (SIGALRM), where that is possible: on the
+    main thread of a process (the serial executor, process-pool workers). Elsewhere (threads,
+    Dask worker threads) the limit is checked when the evaluation returns."""
+    usable = (seconds and hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread())
+    if not usable:
+        yield
+        return
+    old = signal.signal(signal.SIGALRM, _on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, float(seconds))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def run_jobs(task, jobs, time_limit: float | None = None):
     """Worker entry point: jobs = [(values, seed), ...] -> [result dict, ...]. Never raises for
-    a failing simulation: the error is returned and the harness scores it as a penalty."""
+    a failing simulation: the error is returned and the harness scores it as a penalty. An
+    evaluation that runs past `time_limit` seconds of wall time is stopped and scored the same
+    way (its result carries "timeout": True)."""
     out = []
-    for values, seed in jobs:
-        t0 = time.perf_counter()
-        err = None
-        info = {}
-        try:
-            ev = task.evaluate(values, seed)
-            f = float(ev.fitness) if not isinstance(ev, (int, float)) else float(ev)
-            info = dict(getattr(ev, "info", {}) or {})
-            if not math.isfinite(f):
-                err = f"non-finite fitness ({f})"
-            elif abs(f) > getattr(task, "blowup", 1e6):
-                err = f"simulation blew up (fitness {f:.3g})"
-        except Exception as e:  # noqa: BLE001 - any failure of one simulation is a penalty
-            err = f"{type(e).__name__}: {e}"
-            info = {"traceback": traceback.format_exc(limit=4)}
-            f = float("nan")
-        if err is not None:
-            f = float(task.penalty)
-        out.append({"fitness": f, "wall": time.perf_counter() - t0, "info": _jsonable(info), "error": err})
+    i = 0
+    many = getattr(task, "evaluate_many", None)
+    while i < len(jobs):
+        # consecutive jobs of one candidate (the avg noisy runs) go to the task in one batch,
+        # which simulates them in one rollout call; any trouble and they run one by one
+        j = i + 1
+        while j < len(jobs) and _same(jobs[j][0], jobs[i][0]):
+            j += 1
+        if many is not None and j - i > 1:
+            batch = _evaluate_batch(task, jobs[i:j], time_limit)
+            if batch is not None:
+                out.extend(batch)
+                i = j
+                continue
+        for values, seed in jobs[i:j]:
+            out.append(_evaluate_one(task, values, seed, time_limit))
+        i = j
     return out
+
+
+def _same(a, b) -> bool:
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.array_equal(np.asarray(a), np.asarray(b))
+    return a == b
+
+
+def _score(task, ev) -> tuple[float, dict, str | None]:
+    f = float(ev.fitness) if not isinstance(ev, (int, float)) else float(ev)
+    info = dict(getattr(ev, "info", {}) or {})
+    err = None
+    if not math.isfinite(f):
+        err = f"non-finite fitness ({f})"
+    elif abs(f) > getattr(task, "blowup", 1e6):
+        err = f"simulation blew up (fitness {f:.3g})"
+    if err is not None:
+        f = float(task.penalty)
+    return f, info, err
+
+
+def _evaluate_batch(task, jobs, time_limit):
+    """Results of jobs [(values, seed)] sharing one candidate via task.evaluate_many, or None when
+    the batch raised or ran past its wall-time limit (the caller then runs them one by one)."""
+    t0 = time.perf_counter()
+    try:
+        with _wall_limit(None if not time_limit else time_limit * len(jobs)):
+            evs = task.evaluate_many(jobs[0][0], [s for _, s in jobs])
+    except Exception:  # noqa: BLE001 - EvaluationTimeout included: retried one by one
+        return None
+    wall = (time.perf_counter() - t0) / len(jobs)
+    if len(evs) != len(jobs):
+        return None
+    out = []
+    for ev in evs:
+        f, info, err = _score(task, ev)
+        out.append({"fitness": f, "wall": wall, "info": _jsonable(info), "error": err})
+    return out
+
+
+def _evaluate_one(task, values, seed, time_limit):
+    t0 = time.perf_counter()
+    err = None
+    info = {}
+    timed_out = False
+    try:
+        with _wall_limit(time_limit):
+            ev = task.evaluate(values, seed)
+        f = float(ev.fitness) if not isinstance(ev, (int, float)) else float(ev)
+        info = dict(getattr(ev, "info", {}) or {})
+        if time_limit and time.perf_counter() - t0 > time_limit:
+            timed_out = True
+        elif not math.isfinite(f):
+            err = f"non-finite fitness ({f})"
+        elif abs(f) > getattr(task, "blowup", 1e6):
+            err = f"simulation blew up (fitness {f:.3g})"
+    except EvaluationTimeout:
+        timed_out = True
+        f = float("nan")
+    except Exception as e:  # noqa: BLE001 - any failure of one simulation is a penalty
+        err = f"{type(e).__name__}: {e}"
+        info = {"traceback": traceback.format_exc(limit=4)}
+        f = float("nan")
+    if timed_out:
+        err = f"wall-time limit: the evaluation ran past {time_limit:g} s"
+    if err is not None:
+        f = float(task.penalty)
+    r = {"fitness": f, "wall": time.perf_counter() - t0, "info": _jsonable(info), "error": err}
+    if timed_out:
+        r["timeout"] = True
+    return r
 
 
 def _jsonable(d: dict) -> dict:
@@ -118,9 +230,11 @@ class _Partial(Exception):
         self.reason = reason
 
 
-def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = None, on_result=None) -> list:
+def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = None, on_result=None,
+             time_limit: float | None = None) -> list:
     """Run jobs [(values, seed)] on the executor; results in job order. `done` maps job index ->
-    result already known (from an interrupted run). On Ctrl-C raises _Partial with what finished."""
+    result already known (from an interrupted run). On Ctrl-C raises _Partial with what finished.
+    `time_limit`: wall seconds per evaluation (None: no limit)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
     results = dict(done or {})
@@ -131,12 +245,22 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
         return [results[i] for i in range(len(jobs))]
     # small chunks: a generation waits for its slowest chunk (falls make some runs longer)
     chunk = 1 if handle.workers <= 1 else max(1, math.ceil(len(todo) / (handle.workers * 12)))
+    # ... of whole candidates where jobs come in runs of one candidate (its avg noisy runs), so a
+    # worker simulates each candidate's runs in one batch (run_jobs)
+    group = 1
+    while group < len(todo) and todo[group] == todo[0] + group and _same(jobs[todo[group]][0], jobs[todo[0]][0]):
+        group += 1
+    if group > 1 and hasattr(task, "evaluate_many"):
+        chunk = group * (chunk // group) if chunk >= group else (group if handle.workers <= 1 else chunk)
     chunks = [todo[i:i + chunk] for i in range(0, len(todo), chunk)]
     futures = {}
     from concurrent.futures import BrokenExecutor
     try:
         for c in chunks:
-            fut = handle.executor.submit(run_jobs, task, [jobs[i] for i in c])
+            if time_limit:
+                fut = handle.executor.submit(run_jobs, task, [jobs[i] for i in c], time_limit)
+            else:
+                fut = handle.executor.submit(run_jobs, task, [jobs[i] for i in c])
             futures[fut] = c
             if fut.done():  # serial executor: report as we go
                 _collect(fut, c, results, on_result)
@@ -151,11 +275,23 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
     except BrokenExecutor as e:
         _salvage(futures, results)
         raise _Partial(results, f"the executor broke ({type(e).__name__}: {e}); "
-                                f"a worker process probably died") from None
+                                f"a worker process probably died{_broken_pool_hint()}") from None
     for f, c in futures.items():
         if c[0] not in results:
             _collect(f, c, results, on_result)
     return [results[i] for i in range(len(jobs))]
+
+
+def _broken_pool_hint() -> str:
+    """The likely cause when a process pool breaks under a user's own script."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None) or ""
+    if not path or os.path.basename(os.path.dirname(os.path.abspath(path))) == "skilldsl" \
+            or os.path.basename(path) in ("skilldsl", "pytest", "__main__.py"):
+        return ""
+    return (f". If {os.path.basename(path)} calls optimize() or evaluate() at its top level, that is the cause: "
+            f"worker processes start by importing the main script, so its code must sit under "
+            f"`if __name__ == \"__main__\":`")
 
 
 def _salvage(futures, results, cancel_rest: bool = False) -> None:
@@ -187,14 +323,33 @@ def _collect(fut, idx, results, on_result):
         on_result(res)
 
 
-def stats(results: list, penalty: float | None = None) -> dict:
-    """Mean, standard error and the walking figures (falls, pitch, flight) over runs."""
+# Tasks whose robot should keep its heading: a re-evaluation run that turns more than this many
+# degrees veers. A task object may set its own `heading_limit_deg` (None: no veer check).
+HEADING_LIMIT_DEG = 45.0
+_WALKS = ("walk_front", "walk_back", "walk_side")
+
+
+def heading_limit(task) -> float | None:
+    if hasattr(task, "heading_limit_deg"):
+        v = task.heading_limit_deg
+        return None if v is None else float(v)
+    return HEADING_LIMIT_DEG if getattr(task, "name", None) in _WALKS else None
+
+
+def stats(results: list, penalty: float | None = None, heading_limit_deg: float | None = None,
+          detail: bool = False) -> dict:
+    """Mean, standard error and the walking figures (falls, pitch, flight) over runs. With
+    `heading_limit_deg`, `veers` counts the runs whose heading changed by more than that; with
+    `detail`, `per_run_gait` lists each run's fitness, fall, sideways displacement and heading."""
     f = np.array([r["fitness"] if r["fitness"] is not None else (penalty if penalty is not None else np.nan)
                   for r in results], dtype=float)
     n = len(f)
     out = {"mean": float(np.mean(f)) if n else float("nan"),
            "stderr": float(np.std(f, ddof=1) / math.sqrt(n)) if n > 1 else 0.0,
            "runs": n, "failed": sum(1 for r in results if r.get("error"))}
+    timeouts = sum(1 for r in results if r.get("timeout"))
+    if timeouts:
+        out["timed_out"] = timeouts
     infos = [r.get("info") or {} for r in results]
     if any("fell" in i for i in infos):
         out["falls"] = sum(1 for i in infos if i.get("fell"))
@@ -202,21 +357,58 @@ def stats(results: list, penalty: float | None = None) -> dict:
         vals = [i[key] for i in infos if isinstance(i.get(key), (int, float))]
         if vals:
             out[key] = float(np.mean(vals))
+    turns = [i.get("turn_deg") for i in infos]
+    if heading_limit_deg is not None and any(isinstance(t, (int, float)) for t in turns):
+        out["heading_limit_deg"] = float(heading_limit_deg)
+        out["veers"] = sum(1 for t in turns if isinstance(t, (int, float)) and abs(t) > heading_limit_deg)
+    if detail and any(k in i for i in infos for k in ("turn_deg", "lateral_m", "fell")):
+        out["per_run_gait"] = [{"fitness": float(fi), "fell": i.get("fell"), "lateral_m": i.get("lateral_m"),
+                                "lateral_drift_m": i.get("lateral_drift_m"), "turn_deg": i.get("turn_deg")}
+                               for fi, i in zip(f, infos)]
     return out
 
 
-def verdict(final: dict, max_fall_rate: float = 0.1) -> str:
+def _allowed(runs: int, rate: float) -> int:
+    return int(runs * rate + 0.5)          # 1 of 10 (or 9), 3 of 30
+
+
+def verdict(final: dict, max_fall_rate: float = 0.1, seed: dict | None = None) -> str:
     """"ok", or "NOT A RESULT" when the answer fell in more than 1 of every 10 re-evaluation
-    runs, rounded to the nearest whole fall (1 of 10 or of 9, 3 of 30 allowed)."""
-    falls = final.get("falls")
-    if falls is None:
-        return "ok"
+    runs (rounded to the nearest whole run: 1 of 10 or of 9, 3 of 30 allowed) or veered (its
+    heading changed by more than `heading_limit_deg` in more than 1 of 10); and, given the seed's
+    re-evaluation, "NO BETTER THAN THE SEED" when the answer's mean is not above the seed's."""
     runs = int(final.get("runs") or 0)
-    allowed = int(runs * max_fall_rate + 0.5)      # 1 of 10 (or 9), 3 of 30
-    if falls > allowed:
-        return (f"NOT A RESULT: the answer fell in {falls} of {runs} re-evaluation runs "
-                f"(at most {allowed} allowed: 1 in 10)")
-    return "ok" if falls == 0 else f"ok ({falls} fall(s) in {runs} re-evaluation runs)"
+    if runs == 0:
+        return "NOT A RESULT: no runs were evaluated"
+    allowed = _allowed(runs, max_fall_rate)
+    bad, notes = [], []
+    falls = final.get("falls")
+    if falls is not None:
+        if falls > allowed:
+            bad.append(f"the answer fell in {falls} of {runs} re-evaluation runs (at most {allowed} allowed: 1 in 10)")
+        elif falls:
+            notes.append(f"{falls} fall(s) in {runs} re-evaluation runs")
+    veers, limit = final.get("veers"), final.get("heading_limit_deg")
+    if veers is not None and limit is not None:
+        if veers > allowed:
+            bad.append(f"it veers: the heading changed by more than {limit:g}° in {veers} of {runs} runs "
+                       f"(at most {allowed} allowed: 1 in 10)")
+        elif veers:
+            notes.append(f"heading changed by more than {limit:g}° in {veers} of {runs}")
+    worse = None
+    if seed and seed.get("mean") is not None and final.get("mean") is not None:
+        d = final["mean"] - seed["mean"]
+        se = math.hypot(final.get("stderr") or 0.0, seed.get("stderr") or 0.0)
+        if d <= 0:
+            worse = (f"the answer's {final['mean']:.4g} is not above the seed's {seed['mean']:.4g} "
+                     f"(best_params holds it anyway, marked as such)")
+        elif d < 2 * se:
+            notes.append(f"not clearly better than the seed: +{d:.3g}, within twice its standard error {se:.2g}")
+    if bad:
+        return "NOT A RESULT: " + "; ".join(bad + ([f"and no better than the seed: {worse}"] if worse else []))
+    if worse:
+        return "NO BETTER THAN THE SEED: " + worse
+    return "ok" + (f" ({'; '.join(notes)})" if notes else "")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -233,193 +425,447 @@ class RunResult:
 
 class _Quiet:
     def start(self, **kw): pass
+    def phase(self, name, total, label=""): pass
     def advance(self, results): pass
     def generation(self, row): pass
     def message(self, text): pass
     def close(self): pass
 
 
-def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, popsize: int = 10,
-             avg: int = 5, seed: int = 0, executor: ExecutorHandle | None = None, workers: int | None = None,
-             out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
-             progress=None, command: str | None = None, meta: dict | None = None,
-             write_params=None, sigma0: float = 1.0) -> RunResult:
-    """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
-    and Interrupted (after checkpointing) on Ctrl-C."""
-    budget, popsize, avg = int(budget), int(popsize), int(avg)
+class CallbackProgress:
+    """Progress for Python callers: `optimize(..., progress=fn)` calls fn(event) with a dict:
+
+    - {"event": "start", "generations", "budget", "gen", "evals", "executor"}
+    - {"event": "phase", "phase": "seed" | "search" | "final", "total", "label"}
+    - {"event": "progress", "phase", "done", "total"} after every finished evaluation batch
+    - {"event": "generation", "phase": "search", **curve row} after every generation
+    - {"event": "message", "text"} (warnings, the seed's figures)
+    - {"event": "done"}
+    """
+
+    def __init__(self, fn):
+        self.fn = fn
+        self.phase_name, self.done, self.total = None, 0, 0
+
+    def start(self, **kw):
+        self.fn({"event": "start", **kw})
+
+    def phase(self, name, total, label=""):
+        self.phase_name, self.done, self.total = name, 0, int(total)
+        self.fn({"event": "phase", "phase": name, "total": int(total), "label": label})
+
+    def advance(self, results):
+        self.done += len(results)
+        self.fn({"event": "progress", "phase": self.phase_name, "done": self.done, "total": self.total})
+
+    def generation(self, row):
+        self.done = row["evaluations"]
+        self.fn({"event": "generation", "phase": "search", **row})
+
+    def message(self, text):
+        self.fn({"event": "message", "text": text})
+
+    def close(self):
+        self.fn({"event": "done"})
+
+
+def as_progress(progress):
+    """None -> quiet; a callable (not a progress object) -> CallbackProgress; else itself, with
+    `phase` added where an older progress object lacks it."""
+    if progress is None:
+        return _Quiet()
+    if callable(progress) and not hasattr(progress, "start"):
+        return CallbackProgress(progress)
+    if not hasattr(progress, "phase"):
+        progress.phase = lambda name, total, label="": None
+    return progress
+
+
+# --- the run's pieces -------------------------------------------------------------------------
+
+LOG = "evaluations.jsonl"
+_OWN_FILES = ("best_params.toml", "best_params.txt", "summary.json", "curve.csv", "curve.png", LOG,
+              "command.txt", CHECKPOINT)
+
+
+class EvaluationLog:
+    """evaluations.jsonl: one JSON record per simulation, appended as the run goes. The checkpoint
+    keeps its length and SHA-256, so a resume continues a log that is exactly what the run wrote
+    (one cut short, extended or edited is refused, never padded or silently truncated)."""
+
+    def __init__(self, path: Path | None):
+        self.path = path
+        self.fh = None
+        self.bytes = 0
+        self.hash = hashlib.sha256()
+
+    @classmethod
+    def fresh(cls, path: Path | None) -> "EvaluationLog":
+        log = cls(path)
+        if path is not None:
+            log.fh = open(path, "xb")          # never over a file: the folder was checked empty
+        return log
+
+    @classmethod
+    def resume(cls, path: Path, nbytes: int, sha256: str) -> "EvaluationLog":
+        log = cls(path)
+        how = (f"restore it as the run left it, or start again with another --out (nothing was changed)")
+        if nbytes:
+            if not path.exists():
+                raise RunError(f"{path}: missing, but the checkpoint records {nbytes} bytes of it; {how}")
+            size = path.stat().st_size
+            if size < nbytes:
+                raise RunError(f"{path}: {size} bytes, shorter than the {nbytes} the checkpoint records "
+                               f"(it was cut or replaced after the run wrote it); {how}")
+            with open(path, "rb") as fh:
+                left = nbytes
+                while left:
+                    b = fh.read(min(left, 1 << 20))
+                    if not b:
+                        break
+                    log.hash.update(b)
+                    left -= len(b)
+            if log.hash.hexdigest() != sha256:
+                raise RunError(f"{path}: its first {nbytes} bytes differ from what the run wrote "
+                               f"(it was edited after the checkpoint); {how}")
+        log.fh = open(path, "r+b" if path.exists() else "xb")
+        log.fh.truncate(nbytes)        # records after the checkpoint: a generation it does not hold
+        log.fh.seek(nbytes)
+        log.bytes = nbytes
+        return log
+
+    def write(self, records) -> None:
+        if self.fh is None:
+            return
+        data = b"".join((json.dumps(r, allow_nan=False, default=str) + "\n").encode() for r in records)
+        self.fh.write(data)
+        self.fh.flush()
+        self.hash.update(data)
+        self.bytes += len(data)
+
+    @property
+    def sha256(self) -> str:
+        return self.hash.hexdigest()
+
+    def close(self) -> None:
+        if self.fh is not None:
+            self.fh.close()
+            self.fh = None
+
+    @staticmethod
+    def record(phase, values, seed_, r, **extra) -> dict:
+        rec = {"phase": phase, **extra, "seed": seed_, "params": values, "fitness": r["fitness"],
+               "wall": round(r["wall"], 6)}
+        if r.get("error"):
+            rec["error"] = r["error"]
+        if r.get("timeout"):
+            rec["timeout"] = True
+        if r.get("info"):
+            rec["info"] = {k: v for k, v in r["info"].items() if k != "traceback"}
+        return rec
+
+
+class CheckpointStore:
+    """The run folder's checkpoint (checkpoint.json, data only: see checkpoint.py), and the rules
+    for a folder: a fresh run goes only into a missing or empty folder; a resume needs the
+    folder's own checkpoint with the same configuration. Nothing the tool did not write is ever
+    deleted or overwritten."""
+
+    def __init__(self, outdir: Path | None):
+        self.outdir = outdir
+        self.path = outdir / CHECKPOINT if outdir is not None else None
+
+    def open(self, config: dict, resume: bool) -> dict | None:
+        """The state to continue (resume) or None (fresh); RunError when the folder does not allow it."""
+        d = self.outdir
+        if d is None:
+            if resume:
+                raise RunError("resume needs a run folder (out=...)")
+            return None
+        legacy = d / LEGACY_CHECKPOINT
+        if d.exists() and not d.is_dir():
+            raise RunError(f"{d}: exists and is not a folder; choose another --out")
+        if resume:
+            if self.path.exists():
+                try:
+                    state = ckpt.load(self.path)
+                except ckpt.CheckpointError as e:
+                    raise RunError(f"{e}; nothing was changed") from None
+            elif legacy.exists():
+                raise RunError(ckpt.legacy_message(legacy))
+            else:
+                raise RunError(f"{d}: no checkpoint to resume ({CHECKPOINT} missing)")
+            diff = [k for k in config if state["config"].get(k) != config[k]]
+            if diff:
+                raise RunError(f"{d}: the checkpoint belongs to a run with different "
+                               f"{', '.join(diff)}; resume with the same options or choose another --out")
+            return state
+        if self.path.exists() or (d / "summary.json").exists():
+            raise RunError(f"{d} already holds a run; pass --resume to continue it or choose another --out")
+        if legacy.exists():
+            raise RunError(f"{d} already holds a run of an older skilldsl ({LEGACY_CHECKPOINT}, which is no "
+                           f"longer loaded: a pickle can run code); choose another --out")
+        if d.exists():
+            try:
+                found = sorted(f.name for f in d.iterdir())
+            except OSError as e:
+                raise RunError(f"{d}: cannot list the folder ({e.strerror or e})") from None
+            if found:
+                names = ", ".join(found[:5]) + (f" and {len(found) - 5} more" if len(found) > 5 else "")
+                raise RunError(f"{d} is not empty and holds no skilldsl run ({names}); a run never writes "
+                               f"over files it did not make: choose another --out, or empty the folder yourself")
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise RunError(f"{d}: cannot make the run folder ({e.strerror or e})") from None
+        return None
+
+    def save(self, state: dict) -> None:
+        if self.path is not None:
+            ckpt.save(self.path, state)
+
+
+def _roundtrip(o):
+    """`o` as it reads back from JSON (tuples become lists, non-finite floats null)."""
+    return json.loads(json.dumps(ckpt._clean(o)))
+
+
+class _Run:
+    """What the phases share: the task, the space, seeds, executor, progress, state, log, store."""
+
+    def __init__(self, task, space, *, seed, handle, rep, state, log, store, reeval_runs, time_limit, hlimit):
+        self.task, self.space, self.seed, self.handle, self.rep = task, space, seed, handle, rep
+        self.state, self.log, self.store = state, log, store
+        self.reeval_runs, self.time_limit, self.hlimit = reeval_runs, time_limit, hlimit
+        self.penalty = float(task.penalty)
+        self.t_start = time.perf_counter() - state["wall"]
+
+    def checkpoint(self) -> None:
+        self.state["wall"] = time.perf_counter() - self.t_start
+        self.state["log_bytes"], self.state["log_sha256"] = self.log.bytes, self.log.sha256
+        self.store.save(self.state)
+
+    def warn_failures(self, results, where) -> None:
+        for r in results:
+            if r.get("error"):
+                self.state["failed"] += 1
+                if r.get("timeout"):
+                    self.state["timed_out"] = self.state.get("timed_out", 0) + 1
+                self.rep.message(f"warning: {where}: {r['error']} -> scored {self.penalty:g}")
+                if r["fitness"] is None:
+                    self.rep.message(f"warning: {where}: no fitness -> scored {self.penalty:g}")
+                    r["fitness"] = self.penalty
+
+    def dispatch(self, jobs, done, on_result=None):
+        return dispatch(self.task, jobs, self.handle, done=done, on_result=on_result, time_limit=self.time_limit)
+
+    def evaluate_fixed(self, phase, values, key0, label):
+        """The `reeval_runs`-run re-evaluation of one parameter set (the seed or the answer)."""
+        state = self.state
+        jobs = [(values, derive_seed(self.seed, key0, i)) for i in range(self.reeval_runs)]
+        done = state["partial"].get(phase, {})
+        self.rep.phase(phase, len(jobs), label)
+        try:
+            res = self.dispatch(jobs, done, on_result=self.rep.advance)
+        except _Partial as p:
+            state["partial"] = {phase: p.done}
+            raise
+        self.warn_failures(res, f"{phase} evaluation")
+        self.log.write([EvaluationLog.record(phase, values, s, r, run=i)
+                        for i, ((_, s), r) in enumerate(zip(jobs, res))])
+        state["partial"] = {}
+        return stats(res, self.penalty, self.hlimit, detail=True)
+
+
+class SeedPhase:
+    """1. The seed, re-evaluated like the answer will be."""
+
+    name = "seed"
+
+    def run(self, run: _Run, algorithm) -> None:
+        st = run.state
+        if st["seed_eval"] is not None:
+            return
+        seed_values = run.space.mapping(run.space.defaults)
+        st["seed_eval"] = run.evaluate_fixed("seed", seed_values, 1,
+                                             f"re-evaluating the seed ({run.reeval_runs} runs)")
+        st["phase"] = "search"
+        run.checkpoint()
+        run.rep.message(f"seed: {_fmt(st['seed_eval'])}")
+
+
+class SearchPhase:
+    """2. The search: `generations` generations of ask, evaluate (popsize x avg), tell."""
+
+    name = "search"
+
+    def __init__(self, algo, popsize, avg, generations, budget, out_label):
+        self.algo, self.popsize, self.avg, self.generations, self.budget = algo, popsize, avg, generations, budget
+        self.out_label = out_label
+
+    def run(self, run: _Run, algorithm) -> None:
+        st, space, rep, popsize, avg = run.state, run.space, run.rep, self.popsize, self.avg
+        if st["gen"] >= self.generations:
+            return
+        rep.phase("search", self.budget, f"search ({self.algo}, {self.generations} generations)")
+        if st["evals"]:
+            rep.advance([None] * st["evals"])
+        while st["gen"] < self.generations:
+            g = st["gen"]
+            xs = algorithm.ask()
+            if len(xs) != popsize:
+                raise RunError(f"algorithm {self.algo} asked {len(xs)} candidates, expected {popsize}")
+            values = [space.mapping(space.clip(space.from_unit(x))) for x in xs]
+            jobs = [(values[c], derive_seed(run.seed, 0, g, c, r)) for c in range(popsize) for r in range(avg)]
+            try:
+                res = run.dispatch(jobs, st["partial"].get("search"), on_result=rep.advance)
+            except _Partial as p:
+                st["partial"] = {"search": p.done}
+                raise
+            run.warn_failures(res, f"generation {g + 1}")
+            per = [res[c * avg:(c + 1) * avg] for c in range(popsize)]
+            cand = [stats(p, run.penalty) for p in per]
+            fs = np.array([c["mean"] for c in cand])
+            algorithm.tell(xs, fs)
+            st["evals"] += len(jobs)
+            run.log.write([EvaluationLog.record("search", values[c], jobs[c * avg + r][1], per[c][r], gen=g, cand=c, run=r)
+                           for c in range(popsize) for r in range(avg)])
+            ib = int(np.argmax(fs))
+            s_all = stats([r for p in per for r in p], run.penalty)
+            row = {"generation": g + 1, "evaluations": st["evals"],
+                   "best": float(fs[ib]), "best_stderr": cand[ib]["stderr"],
+                   "mean": float(np.mean(fs)),
+                   "mean_stderr": float(np.std(fs, ddof=1) / math.sqrt(len(fs))) if len(fs) > 1 else 0.0,
+                   "best_so_far": float(max([fs[ib]] + [r["best"] for r in st["curve"]])),
+                   "fall_rate": (s_all["falls"] / s_all["runs"]) if "falls" in s_all else None,
+                   "pitch_mean_deg": s_all.get("pitch_mean_deg"), "flight_fraction": s_all.get("flight_fraction"),
+                   "failed": s_all["failed"], "wall_seconds": time.perf_counter() - run.t_start}
+            st["curve"].append(row)
+            st["told"].append([float(f) for f in fs])
+            st["asked"].append(ckpt.digest(xs))
+            st["gen"] = g + 1
+            st["partial"] = {}
+            run.checkpoint()
+            if run.store.outdir is not None:      # the learning curve so far, for long runs
+                from .outputs import plot_curve, write_curve_csv
+                write_curve_csv(run.store.outdir, st["curve"])
+                if st["gen"] % 5 == 0 and st["gen"] < self.generations:
+                    plot_curve(st["curve"], run.store.outdir / "curve.png",
+                               title=f"{self.out_label}, generation {st['gen']} of {self.generations})",
+                               unit=run.task.unit, seed_fitness=st["seed_eval"])
+            rep.generation(row)
+
+
+class FinalPhase:
+    """3. The answer, re-evaluated over fresh noise."""
+
+    name = "final"
+
+    def run(self, run: _Run, algorithm) -> None:
+        st = run.state
+        if st.get("final") is not None:       # (a resumed finished run has it already)
+            return
+        answer = run.space.mapping(run.space.clip(run.space.from_unit(algorithm.answer())))
+        st["phase"] = "final"
+        st["final"] = run.evaluate_fixed("final", answer, 2, f"re-evaluating the answer ({run.reeval_runs} runs)")
+        st["phase"] = "done"
+        run.checkpoint()
+
+
+def _rebuild(algo, space, popsize, seed, generations, sigma0, state):
+    """A fresh algorithm, replayed through the generations the checkpoint holds."""
+    algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations, sigma0=sigma0)
+    for g, (fs, dg) in enumerate(zip(state["told"], state["asked"])):
+        xs = algorithm.ask()
+        if ckpt.digest(xs) != dg:
+            raise RunError(f"the checkpoint cannot be continued: replaying generation {g + 1} gives other "
+                           f"candidates than the run had (another version of pycma or numpy?); "
+                           f"start again with another --out")
+        algorithm.tell(xs, np.asarray(fs, dtype=float))
+    return algorithm
+
+
+def _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout):
+    for name, v in (("budget", budget), ("population size", popsize), ("averaging runs", avg),
+                    ("seed", seed), ("re-evaluation runs", reeval_runs)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise RunError(f"{name} must be a whole number, not {v!r}")
     if popsize < 1 or avg < 1:
         raise RunError("population size and averaging runs must be at least 1")
     if algo == "hc" and popsize < 2:
         raise RunError("hill climbing needs a population of at least 2 (the current point and a neighbour)")
+    if algo == "cma" and popsize < 2:
+        raise RunError("CMA-ES needs a population of at least 2 (it adapts from the ranking of candidates)")
+    if seed < 0:
+        raise RunError(f"the seed must be a whole number >= 0, not {seed}")
+    if reeval_runs < 1:
+        raise RunError("re-evaluation runs must be at least 1")
+    if not (isinstance(sigma0, (int, float)) and math.isfinite(sigma0) and sigma0 > 0):
+        raise RunError(f"sigma0 must be a positive finite number (a scale of the step sizes), not {sigma0!r}")
+    if eval_timeout is not None and not (isinstance(eval_timeout, (int, float)) and eval_timeout >= 0
+                                         and not math.isnan(eval_timeout)):
+        raise RunError(f"the evaluation time limit must be a number of seconds >= 0 (0: none), not {eval_timeout!r}")
+
+
+def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, popsize: int = 10,
+             avg: int = 5, seed: int = 0, executor: ExecutorHandle | None = None, workers: int | None = None,
+             out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
+             progress=None, command: str | None = None, meta: dict | None = None,
+             write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT) -> RunResult:
+    """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
+    and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
+    (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
+    seconds one simulation may take before it is stopped and scored the task's penalty (0 or None:
+    no limit)."""
+    _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout)
+    budget, popsize, avg, seed = int(budget), int(popsize), int(avg), int(seed)
     per_gen = popsize * avg
     generations = budget // per_gen
     if generations < 1:
         raise RunError(f"budget {budget} is smaller than one generation ({popsize} x {avg} = {per_gen} simulations)")
     if len(space) == 0:
         raise RunError("the skill has no parameters to optimise (declare some with PARAM)")
-    config = {"task": task.describe(), "algo": algo, "budget": budget, "popsize": popsize, "avg": avg,
-              "seed": int(seed), "generations": generations, "params": space.to_list(),
-              "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0)}
-    rep = progress or _Quiet()
+    config = _roundtrip({"task": task.describe(), "algo": algo, "budget": budget, "popsize": popsize, "avg": avg,
+                         "seed": seed, "generations": generations, "params": space.to_list(),
+                         "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0)})
+    rep = as_progress(progress)
     outdir = Path(out) if out is not None else None
-    log = None
-    state = None
-    if outdir is not None:
-        outdir.mkdir(parents=True, exist_ok=True)
-        ck = outdir / CHECKPOINT
-        if resume:
-            if not ck.exists():
-                raise RunError(f"{outdir}: no checkpoint to resume ({CHECKPOINT} missing)")
-            try:
-                with open(ck, "rb") as fh:
-                    state = pickle.load(fh)
-            except Exception as e:  # noqa: BLE001
-                raise RunError(f"{ck}: cannot read the checkpoint ({type(e).__name__}: {e})") from None
-            diff = [k for k in config if state["config"].get(k) != config[k]]
-            if diff:
-                raise RunError(f"{outdir}: the checkpoint belongs to a run with different "
-                               f"{', '.join(diff)}; resume with the same options or choose another --out")
-        elif ck.exists() or (outdir / "summary.json").exists():
-            raise RunError(f"{outdir} already holds a run; pass --resume to continue it or choose another --out")
-        if command:
-            (outdir / "command.txt").write_text(command + "\n")
-        logpath = outdir / "evaluations.jsonl"
-        if state is not None:
-            with open(logpath, "a+b") as fh:
-                fh.truncate(state["log_bytes"])
-        else:
-            logpath.write_bytes(b"")
-        log = open(logpath, "ab")
-    if state is None:
-        algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations, sigma0=sigma0)
-        state = {"config": config, "algo": pickle.dumps(algorithm), "gen": 0, "evals": 0, "curve": [],
-                 "seed_eval": None, "partial": {}, "wall": 0.0, "failed": 0, "log_bytes": 0, "phase": "seed"}
-    algorithm = pickle.loads(state["algo"])
+    store = CheckpointStore(outdir)
+    state = store.open(config, resume)
+    fresh = state is None
+    if fresh:
+        state = {"format": FORMAT, "config": config, "gen": 0, "evals": 0, "curve": [], "told": [], "asked": [],
+                 "seed_eval": None, "final": None, "partial": {}, "wall": 0.0, "failed": 0, "timed_out": 0,
+                 "log_bytes": 0, "log_sha256": hashlib.sha256().hexdigest(), "phase": "seed"}
+    algorithm = _rebuild(algo, space, popsize, seed, generations, sigma0, state)
+    if outdir is None:
+        log = EvaluationLog(None)
+    elif fresh:
+        store.save(state)                 # first: a folder the tool made always holds its checkpoint
+        log = EvaluationLog.fresh(outdir / LOG)
+    else:
+        log = EvaluationLog.resume(outdir / LOG, state["log_bytes"], state["log_sha256"])
+    if command and outdir is not None:
+        (outdir / "command.txt").write_text(command + "\n")
 
     own = executor is None
     handle = as_handle(executor) if executor is not None else make_executor(workers)
-    t_start = time.perf_counter() - state["wall"]
-    penalty = float(task.penalty)
-
-    def write_log(records):
-        if log is None:
-            return
-        for r in records:
-            log.write((json.dumps(r, allow_nan=False, default=str) + "\n").encode())
-        log.flush()
-        state["log_bytes"] = log.tell()
-
-    def checkpoint():
-        if outdir is None:
-            return
-        state["wall"] = time.perf_counter() - t_start
-        tmp = outdir / (CHECKPOINT + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump(state, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, outdir / CHECKPOINT)
-
-    def record(phase, values, seed_, r, **extra):
-        rec = {"phase": phase, **extra, "seed": seed_, "params": values, "fitness": r["fitness"],
-               "wall": round(r["wall"], 6)}
-        if r.get("error"):
-            rec["error"] = r["error"]
-        if r.get("info"):
-            rec["info"] = {k: v for k, v in r["info"].items() if k != "traceback"}
-        return rec
-
-    def warn_failures(results, where):
-        for r in results:
-            if r.get("error"):
-                state["failed"] += 1
-                rep.message(f"warning: {where}: {r['error']} -> scored {penalty:g}")
-                if r["fitness"] is None:
-                    r["fitness"] = penalty
-
-    def evaluate_fixed(phase, values, key0):
-        jobs = [(values, derive_seed(seed, key0, i)) for i in range(reeval_runs)]
-        done = state["partial"].get(phase, {})
-        try:
-            res = dispatch(task, jobs, handle, done=done)
-        except _Partial as p:
-            state["partial"] = {phase: p.done}
-            raise
-        warn_failures(res, f"{phase} evaluation")
-        write_log([record(phase, values, s, r, run=i) for i, ((_, s), r) in enumerate(zip(jobs, res))])
-        state["partial"] = {}
-        return stats(res, penalty), res
-
+    run = _Run(task, space, seed=seed, handle=handle, rep=rep, state=state, log=log, store=store,
+               reeval_runs=reeval_runs, time_limit=float(eval_timeout) if eval_timeout else None,
+               hlimit=heading_limit(task))
+    phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
+                                       f"{algo} on {task.name} (seed {seed}"), FinalPhase()]
     interrupted = False
     broken = None
     try:
         rep.start(generations=generations, budget=budget, gen=state["gen"], evals=state["evals"],
                   executor=handle.description)
-        # 1. the seed, re-evaluated like the answer will be
-        if state["seed_eval"] is None:
-            seed_values = space.mapping(space.defaults)
-            state["seed_eval"], _ = evaluate_fixed("seed", seed_values, 1)
-            state["phase"] = "search"
-            checkpoint()
-            rep.message(f"seed: {_fmt(state['seed_eval'])}")
-        # 2. the search
-        while state["gen"] < generations:
-            g = state["gen"]
-            before = state["algo"]
-            xs = algorithm.ask()
-            if len(xs) != popsize:
-                raise RunError(f"algorithm {algo} asked {len(xs)} candidates, expected {popsize}")
-            values = [space.mapping(space.clip(space.from_unit(x))) for x in xs]
-            jobs = [(values[c], derive_seed(seed, 0, g, c, r)) for c in range(popsize) for r in range(avg)]
-            try:
-                res = dispatch(task, jobs, handle, done=state["partial"].get("search"), on_result=rep.advance)
-            except _Partial as p:
-                state["algo"] = before
-                state["partial"] = {"search": p.done}
-                raise
-            warn_failures(res, f"generation {g + 1}")
-            per = [res[c * avg:(c + 1) * avg] for c in range(popsize)]
-            cand = [stats(p, penalty) for p in per]
-            fs = np.array([c["mean"] for c in cand])
-            algorithm.tell(xs, fs)
-            state["evals"] += len(jobs)
-            write_log([record("search", values[c], jobs[c * avg + r][1], per[c][r], gen=g, cand=c, run=r)
-                       for c in range(popsize) for r in range(avg)])
-            ib = int(np.argmax(fs))
-            allr = [r for p in per for r in p]
-            s_all = stats(allr, penalty)
-            row = {"generation": g + 1, "evaluations": state["evals"],
-                   "best": float(fs[ib]), "best_stderr": cand[ib]["stderr"],
-                   "mean": float(np.mean(fs)),
-                   "mean_stderr": float(np.std(fs, ddof=1) / math.sqrt(len(fs))) if len(fs) > 1 else 0.0,
-                   "best_so_far": float(max([fs[ib]] + [r["best"] for r in state["curve"]])),
-                   "fall_rate": (s_all["falls"] / s_all["runs"]) if "falls" in s_all else None,
-                   "pitch_mean_deg": s_all.get("pitch_mean_deg"), "flight_fraction": s_all.get("flight_fraction"),
-                   "failed": s_all["failed"], "wall_seconds": time.perf_counter() - t_start}
-            state["curve"].append(row)
-            state["gen"] = g + 1
-            state["algo"] = pickle.dumps(algorithm)
-            state["partial"] = {}
-            checkpoint()
-            if outdir is not None:      # the learning curve so far, for long runs
-                from .outputs import plot_curve, write_curve_csv
-                write_curve_csv(outdir, state["curve"])
-                if state["gen"] % 5 == 0 and state["gen"] < generations:
-                    plot_curve(state["curve"], outdir / "curve.png", title=f"{algo} on {task.name} (seed {seed}, "
-                               f"generation {state['gen']} of {generations})", unit=task.unit,
-                               seed_fitness=state["seed_eval"])
-            rep.generation(row)
-        # 3. the answer, re-evaluated over fresh noise
-        if state.get("final") is None:       # (a resumed finished run has it already)
-            answer = space.mapping(space.clip(space.from_unit(algorithm.answer())))
-            state["phase"] = "final"
-            final, _ = evaluate_fixed("final", answer, 2)
-            state["final"] = final
-            state["phase"] = "done"
-            checkpoint()
+        for phase in phases:
+            phase.run(run, algorithm)
     except _Partial as p:
         interrupted = True
-        checkpoint()
+        if outdir is not None:
+            run.checkpoint()
         if p.reason:
             broken = p.reason
         rep.message(f"interrupted: checkpoint written to {outdir / CHECKPOINT}" if outdir else "interrupted")
@@ -429,26 +875,30 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         raise Interrupted(None) from None
     finally:
         rep.close()
-        if log is not None:
-            log.close()
+        log.close()
         if own:
             handle.close(cancel=interrupted)
 
     answer = space.mapping(space.clip(space.from_unit(algorithm.answer())))
+    final, seed_eval = state.get("final"), state.get("seed_eval")
     summary = {
         "task": task.name, "algo": algo, "budget": budget, "evaluations": state["evals"],
         "generations": state["gen"], "planned_generations": generations, "popsize": popsize, "avg": avg,
-        "seed": int(seed), "sigma0": float(sigma0), "executor": handle.description,
-        "seed_fitness": state["seed_eval"], "final": state.get("final"),
-        "verdict": verdict(state["final"]) if state.get("final") else "interrupted: no final re-evaluation yet",
-        "failed_evaluations": state["failed"], "wall_seconds": time.perf_counter() - t_start,
+        "seed": seed, "sigma0": float(sigma0), "executor": handle.description,
+        "seed_fitness": seed_eval, "final": final,
+        "verdict": verdict(final, seed=seed_eval) if final else "interrupted: no final re-evaluation yet",
+        "failed_evaluations": state["failed"], "timed_out_evaluations": state.get("timed_out", 0),
+        "eval_timeout_s": float(eval_timeout) if eval_timeout else None,
+        "wall_seconds": time.perf_counter() - run.t_start,
         "unit": task.unit, "interrupted": interrupted, "answer": "distribution mean" if algo in ("cma", "cem") else "best candidate",
         "params": answer, "task_config": task.describe(),
     }
-    if state.get("final"):
-        summary["final"] = {**state["final"], **task.extra_summary(state["final"]["mean"])}
-    if state.get("seed_eval"):
-        summary["seed_fitness"] = {**state["seed_eval"], **task.extra_summary(state["seed_eval"]["mean"])}
+    if final and seed_eval:
+        summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"])
+    if final:
+        summary["final"] = {**final, **task.extra_summary(final["mean"])}
+    if seed_eval:
+        summary["seed_fitness"] = {**seed_eval, **task.extra_summary(seed_eval["mean"])}
     if meta:
         summary.update(meta)
     result = RunResult(outdir, summary, answer, state["curve"], interrupted)
@@ -472,7 +922,11 @@ def _fmt(s: dict) -> str:
 
 def evaluate(task, values: dict, *, runs: int = REEVAL_RUNS, seed: int = 0, executor: ExecutorHandle | None = None,
              workers: int | None = None) -> dict:
-    """Mean and standard error of one parameter set over `runs` noisy runs (seed keys (4, run))."""
+    """Mean and standard error of one parameter set over `runs` noisy runs (seed keys (4, run)),
+    with each run's gait figures (`per_run_gait`) and, for walks, how many veered."""
+    for name, v, lo in (("runs", runs, 1), ("seed", seed, 0)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+            raise RunError(f"{name} must be a whole number >= {lo}, not {v!r}")
     own = executor is None
     handle = as_handle(executor) if executor is not None else make_executor(workers)
     try:
@@ -486,7 +940,7 @@ def evaluate(task, values: dict, *, runs: int = REEVAL_RUNS, seed: int = 0, exec
         for r in res:
             if r.get("error"):
                 print(f"warning: {r['error']} -> scored {task.penalty:g}", file=sys.stderr)
-        s = stats(res, task.penalty)
+        s = stats(res, task.penalty, heading_limit(task), detail=True)
         s.update(task.extra_summary(s["mean"]))
         s["per_run"] = [r["fitness"] for r in res]
         return s

@@ -1,12 +1,17 @@
-"""Run-time: the keyframe executor (timing, servo limits, fall detection)."""
+"""Run-time: the controller. Keyframe player, servo model, fall detector, and the trial that
+plays compiled skills on a world (skilldsl.sim) through open-loop segments rolled out in C."""
 
 from .falls import FallDetector, torso_angles
 from .player import KeyframePlayer
+from .result import RunResult
+from .servo import CommandNoise, Servo
+from .episode import PlanError, Trial, run_many, run_plan
 
-__all__ = ["Executor", "CycleState", "KeyframePlayer", "FallDetector", "torso_angles"]
+__all__ = ["Executor", "CycleState", "KeyframePlayer", "FallDetector", "torso_angles", "RunResult", "Servo",
+           "CommandNoise", "PlanError", "Trial", "run_plan", "run_many"]
 
 
-def __getattr__(name):  # the Executor needs the simulator (mujoco); import it lazily
+def __getattr__(name):
     if name in ("Executor", "CycleState"):
         from . import executor
         return getattr(executor, name)

@@ -26,6 +26,33 @@ def torso_angles(R: np.ndarray) -> tuple[float, float, float]:
     return yaw, math.atan2(fwd, zz), math.atan2(-left, zz)
 
 
+def angles_from_quat(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(yaw, pitch, roll) arrays in rad from torso orientations, quaternions (w, x, y, z) [..., 4]
+    (the world's observations): `torso_angles` for many cycles at once."""
+    q = np.asarray(quat, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    r00 = 1 - 2 * (y * y + z * z)
+    r10 = 2 * (x * y + w * z)
+    r02 = 2 * (x * z + w * y)
+    r12 = 2 * (y * z - w * x)
+    r22 = 1 - 2 * (x * x + y * y)
+    yaw = np.arctan2(r10, r00)
+    c, s = np.cos(yaw), np.sin(yaw)
+    fwd = c * r02 + s * r12
+    left = -s * r02 + c * r12
+    return yaw, np.arctan2(fwd, r22), np.arctan2(-left, r22)
+
+
+def nose_down_from_quat(quat: np.ndarray) -> np.ndarray:
+    """The torso's forward axis points below the horizon (R[2, 0] < 0)."""
+    q = np.asarray(quat, dtype=float)
+    return 2 * (q[..., 1] * q[..., 3] - q[..., 0] * q[..., 2]) < 0
+
+
+def tilt_deg(pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
+    return np.degrees(np.arccos(np.clip(np.cos(pitch) * np.cos(roll), -1.0, 1.0)))
+
+
 class FallDetector:
     def __init__(self, standing_z: float):
         self.standing_z = standing_z
@@ -54,6 +81,44 @@ class FallDetector:
         elif nose_down is not None:
             self.direction = "front" if nose_down else "back"    # it may have rolled over
         return False, self.lying, self.direction
+
+    def scan(self, t: np.ndarray, z: np.ndarray, pitch: np.ndarray, roll: np.ndarray,
+             nose_down: np.ndarray, stop_at_fall: bool = False) -> tuple[int | None, np.ndarray]:
+        """`update` over many cycles at once (arrays, one entry per cycle). Returns (index of the
+        first fall, or None; lying flag per cycle processed). With stop_at_fall the scan ends at
+        the first fall (the detector's state is then that cycle's); otherwise it runs through."""
+        n = len(z)
+        tilt = tilt_deg(pitch, roll)
+        fall_c = (z < FALL_HEIGHT * self.standing_z) | (tilt > FALL_TILT_DEG)
+        up_c = (z > UP_HEIGHT * self.standing_z) & (tilt < UP_TILT_DEG)
+        lying = np.zeros(n, dtype=bool)
+        first = None
+        i = 0
+        while i < n:
+            if not self.lying:
+                j = i + int(np.argmax(fall_c[i:])) if fall_c[i:].any() else n
+                if j >= n:
+                    break
+                self.lying = True
+                self.direction = "front" if bool(nose_down[j]) else "back"
+                self.times.append(float(t[j]))
+                lying[j] = True
+                if first is None:
+                    first = j
+                if stop_at_fall:
+                    return first, lying[:j + 1]
+                i = j + 1
+            else:
+                j = i + int(np.argmax(up_c[i:])) if up_c[i:].any() else n
+                lying[i:j] = True
+                if j > i:
+                    self.direction = "front" if bool(nose_down[j - 1]) else "back"
+                if j >= n:
+                    break
+                self.lying = False
+                self.direction = None
+                i = j + 1
+        return first, lying
 
     @staticmethod
     def upright(standing_z: float, z: float, pitch: float, roll: float) -> bool:

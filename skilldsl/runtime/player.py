@@ -113,3 +113,45 @@ class KeyframePlayer:
         out = self.peek()
         self.n += 1
         return out
+
+    def segment(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The (targets_deg, scales) of the next `n` cycles, arrays (n, joints), and the clock
+        advanced by n cycles: the same numbers as n calls of `step()`, computed without a
+        Python loop over cycles."""
+        n = int(n)
+        nj = len(self.joint_order)
+        sk = self.skill
+        if sk is None or not sk.keyframes:
+            self.n += n
+            return np.tile(self._hold, (n, 1)), np.ones((n, nj))
+        ks = np.arange(self.n, self.n + n)
+        self.n += n
+        t = ks * self.cycle
+        d = self._duration
+        T, S, W, L = self._t, self._s, self._w, self._lin
+        last = len(W) - 1
+        if sk.loop and d > EPS:
+            npass = np.floor_divide(t + EPS, d)
+            tt = t - npass * d
+        else:
+            npass = np.zeros(n)
+            tt = t
+        k = np.searchsorted(self._starts, tt + EPS, side="right") - 1
+        k = np.clip(k, 0, last)
+        into = tt - self._starts[k]
+        target = T[k].copy()
+        scales = S[k].copy()
+        lin = L[k] & (W[k] > EPS)
+        if lin.any():
+            i = np.nonzero(lin)[0]
+            ki = k[i]
+            prev = np.where((ki > 0)[:, None], T[np.maximum(ki - 1, 0)],
+                            np.where((npass[i] == 0)[:, None], self._start_pose[None, :], T[-1][None, :]))
+            a = np.minimum(1.0, (into[i] + self.cycle) / W[ki])
+            target[i] = prev + (T[ki] - prev) * a[:, None]
+        if not sk.loop:
+            over = t >= d - EPS
+            if over.any():
+                target[over] = T[-1]
+                scales[over] = S[-1]
+        return target, scales

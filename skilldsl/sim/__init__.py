@@ -1,8 +1,8 @@
-"""The simulator: a Nao-like humanoid in MuJoCo (generated from the robot profile), the 2010
-field, and runs of compiled skills. Imports mujoco."""
+"""The world: a Nao-like humanoid in MuJoCo (generated from the robot profile) on the 2010
+field, with a ball; commands in, observations out. It knows nothing of skills, falls or graphs:
+the controller that plays skills on it is skilldsl.runtime. Imports mujoco."""
 
 from .model import build_mjcf, build_model
-from .result import RunResult
-from .simulator import PlanError, Simulator
+from .simulator import Observations, Simulator, Snapshot
 
-__all__ = ["Simulator", "RunResult", "PlanError", "build_mjcf", "build_model"]
+__all__ = ["Simulator", "Observations", "Snapshot", "build_mjcf", "build_model"]

@@ -11,29 +11,50 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..robot import RobotProfile, load_robot
 from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:  # skilldsl.skill imports the language front end
-    from ..skill import CompiledSkill
 from .model import BALL_RADIUS, FIELD_LENGTH, GOAL_HEIGHT, GOAL_WIDTH, TIMESTEP, build_model
-from .result import RunResult, StatsAccumulator
-
-
-class PlanError(ValueError):
-    """A plan that names a skill the run was not given (or is otherwise malformed)."""
 
 
 NOISE_CMD_DEG = 0.5      # Gaussian noise added to every joint command, every cycle
 NOISE_INIT_DEG = 1.0     # Gaussian perturbation of every joint of the initial pose
 NOISE_INIT_YAW_DEG = 1.0 # ... and of the initial heading
 
-GETUP = {"front": "GetUp_Front", "back": "GetUp_Back"}
-STAND_AFTER_GETUP = 0.5  # s of Stand after a get-up before the plan resumes
-MAX_GETUPS = 3           # get-up attempts per fall
+
+
+@dataclass
+class Snapshot:
+    state: np.ndarray          # mjSTATE_FULLPHYSICS
+    warmstart: np.ndarray      # qacc_warmstart (nv)
+
+
+@dataclass
+class Observations:
+    """What the world reports at the end of each control cycle of a segment (one row a cycle)."""
+    time: np.ndarray           # (n,) simulated seconds
+    torso_pos: np.ndarray      # (n, 3) world
+    torso_quat: np.ndarray     # (n, 4) w x y z
+    feet_force: np.ndarray     # (n, k) touch sensors, left foot first
+    max_force: np.ndarray      # (n,) largest |actuator force| (N m)
+    unstable: np.ndarray       # (n,) bool: NaN, blown up, or MuJoCo reset the state
+    ball_pos: np.ndarray       # (n, 3) world
+
+    FIELDS = ("time", "torso_pos", "torso_quat", "feet_force", "max_force", "unstable", "ball_pos")
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+    def head(self, n: int) -> "Observations":
+        return Observations(*(getattr(self, f)[:n] for f in self.FIELDS))
+
+    @classmethod
+    def concat(cls, parts: "Sequence[Observations]") -> "Observations":
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in cls.FIELDS))
 
 
 class Simulator:
@@ -67,6 +88,17 @@ class Simulator:
         robot_geoms = [g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == self.torso_id
                        and m.geom_contype[g] != 0]
         self._robot_geoms = np.array(robot_geoms)
+        self.cycle = float(self.robot.control.cycle)
+        self.nstep = max(1, int(round(self.cycle / self.timestep)))
+        self.nu = m.nu
+        self.nq = m.nq
+        sadr = lambda name: int(m.sensor_adr[m.sensor(name).id])
+        self._pos_adr = sadr("torso_pos")
+        self._quat_adr = sadr("torso_quat")
+        self._force_adr = np.array([sadr(f"f_{j}") for j in self.joint_names])
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._nstate = mujoco.mj_stateSize(m, self._spec)
+        self._scratch: list = []
         self.rng = np.random.default_rng(0)
         self.ball_home: np.ndarray | None = None
         self.reset(0)
@@ -168,128 +200,115 @@ class Simulator:
 
     def torso_pose(self) -> tuple[np.ndarray, float]:
         """(position (3,), yaw degrees) of the torso: ground truth."""
-        from ..runtime.falls import torso_angles
         R = self.data.xmat[self.torso_id].reshape(3, 3)
-        return self.data.xpos[self.torso_id].copy(), math.degrees(torso_angles(R)[0])
+        return self.data.xpos[self.torso_id].copy(), math.degrees(math.atan2(R[1, 0], R[0, 0]))
 
-    def run_batch(self, skills, plan, seeds, *, ball=None, measure_from: int = -1, nthread: int = 1):
-        """`run(..., recover=False)` for many seeds at once through mujoco.rollout (skilldsl.sim.batch)."""
-        from .batch import run_batch
-        return run_batch(self, skills, plan, seeds, ball=ball, measure_from=measure_from, nthread=nthread)
+    # -- the world's interface to a controller: commands in, observations out --------------------
+    def joint_angles(self) -> np.ndarray:
+        """Current joint angles (rad), in the profile's joint order."""
+        return self.data.qpos[self.qadr].copy()
 
-    def executor(self):
+    def snapshot(self) -> "Snapshot":
+        """The exact physics state (with the solver's warm start), to restore or roll out from."""
+        import mujoco
+        st = np.empty(self._nstate)
+        mujoco.mj_getState(self.model, self.data, st, self._spec)
+        return Snapshot(st, self.data.qacc_warmstart.copy())
+
+    def restore(self, snap: "Snapshot") -> None:
+        import mujoco
+        mujoco.mj_setState(self.model, self.data, snap.state, self._spec)
+        self.data.qacc_warmstart[:] = snap.warmstart
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_gain_scales(self, scales: np.ndarray) -> None:
+        """Multiply every servo's kp and kv by `scales` (profile joint order); 1 = as built."""
+        ids = self.act_ids
+        self.model.actuator_gainprm[ids, 0] = self._gain0[ids, 0] * scales
+        self.model.actuator_biasprm[ids, 1] = self._bias0[ids, 1] * scales
+        self.model.actuator_biasprm[ids, 2] = self._bias0[ids, 2] * scales
+
+    def step_cycle(self, command: np.ndarray) -> "Observations":
+        """One control cycle: `command` (rad, joint order) to the servos, nstep physics steps.
+        Returns the cycle's observation (arrays of length 1)."""
+        import mujoco
+        d = self.data
+        t_expect = float(d.time) + self.nstep * self.timestep
+        d.ctrl[self.act_ids] = command
+        mujoco.mj_step(self.model, d, nstep=self.nstep)
+        warn = d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number > 0
+        a = self.ball_qadr
+        return self._observations(np.array([d.time]), np.array([t_expect]), d.sensordata[None, :],
+                                  d.qpos[None, a:a + 3], warn)
+
+    def observe_now(self) -> "Observations":
+        """The current state as a one-row Observations (sensors as of the last forward pass)."""
+        a = self.ball_qadr
+        t = np.array([self.data.time])
+        return self._observations(t, t, self.data.sensordata[None, :], self.data.qpos[None, a:a + 3], False)
+
+    def rollout(self, commands: np.ndarray, starts: "Sequence[Snapshot]", nthread: int = 1) -> "list[Observations]":
+        """Open-loop segments in C (mujoco.rollout): commands (batch, cycles, joints) in rad, one
+        row of cycles per start snapshot, each command held for nstep physics steps. Returns one
+        Observations per start. With a single start the world is left in the segment's final
+        state (warm start included), exactly as that many `step_cycle` calls would leave it;
+        with several, the world's own state is untouched."""
+        import mujoco
+        from mujoco import rollout as _rollout
+        B, C, _ = commands.shape
+        m = self.model
+        ctrl = np.zeros((B, C, m.nu))
+        ctrl[:, :, self.act_ids] = commands
+        ctrl = np.repeat(ctrl, self.nstep, axis=1)
+        init = np.array([s.state for s in starts])
+        warm = np.array([s.warmstart for s in starts])
+        data = self.data if B == 1 else self._datas(max(1, min(int(nthread), B)))
+        state, sens = _rollout.rollout(m, data, init, ctrl, initial_warmstart=warm)
+        last = np.arange(1, C + 1) * self.nstep - 1
+        a = 1 + self.ball_qadr
+        out = []
+        for b in range(B):
+            t = state[b, last, 0]
+            t_expect = init[b, 0] + (np.arange(1, C + 1) * self.nstep) * self.timestep
+            out.append(self._observations(t, t_expect, sens[b, last], state[b, last, a:a + 3], False))
+        if B == 1:
+            mujoco.mj_forward(m, self.data)
+        return out
+
+    def _datas(self, n: int):
+        import mujoco
+        while len(self._scratch) < n:
+            self._scratch.append(mujoco.MjData(self.model))
+        return self._scratch[0] if n == 1 else self._scratch[:n]
+
+    def _observations(self, t, t_expect, sd, ball, warned: bool) -> "Observations":
+        pos = sd[:, self._pos_adr:self._pos_adr + 3].copy()
+        quat = sd[:, self._quat_adr:self._quat_adr + 4].copy()
+        feet = sd[:, self.touch_adr].copy()
+        force = np.abs(sd[:, self._force_adr]).max(axis=1)
+        bad = ~np.isfinite(sd).all(axis=1) | (np.abs(pos[:, 2]) > 50) | (np.abs(t - t_expect) > 0.5 * self.timestep)
+        if warned:
+            bad[:] = True
+        return Observations(np.asarray(t, dtype=float), pos, quat, feet, force, bad, np.array(ball, dtype=float))
+
+    def ball_from_state(self, state: np.ndarray) -> np.ndarray:
+        """Ball (x, y, z) in a full-physics state vector (from `snapshot` or a rollout)."""
+        a = 1 + self.ball_qadr
+        return np.array(state[a:a + 3])
+
+    # -- conveniences: runs of skills on this world (the controller is skilldsl.runtime) -------
+    def run(self, skills, plan, seed: int = 0, **kw):
+        """`skilldsl.runtime.run_plan(self, skills, plan, seed, **kw)`: a plan of compiled skills
+        played on this world (see there)."""
+        from ..runtime.episode import run_plan
+        return run_plan(self, skills, plan, seed, **kw)
+
+    def run_batch(self, skills, plan, seeds, **kw):
+        """`skilldsl.runtime.run_many(self, skills, plan, seeds, **kw)`: many seeds, one rollout."""
+        from ..runtime.episode import run_many
+        return run_many(self, skills, plan, seeds, **kw)
+
+    def executor(self, seed: int = 0):
+        """A per-cycle `skilldsl.runtime.Executor` on this world."""
         from ..runtime.executor import Executor
-        return Executor(self)
-
-    # -- runs ------------------------------------------------------------------------------------
-    def run(self, skills: Mapping[str, CompiledSkill], plan: Sequence[tuple[str, float]], seed: int = 0, *,
-            recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
-            start: str | None = None, record: bool = False) -> RunResult:
-        """Run `plan` (a list of (skill name, seconds)) from the reset pose, seeded.
-
-        A LOOP skill runs for its seconds; a one-shot runs to its end, then holds its last pose
-        until its seconds have passed. On a fall, with recover=True and GetUp_Front / GetUp_Back
-        (by fall direction) in `skills`, the get-up runs, then Stand (if given) for 0.5 s, then
-        the plan entry resumes from its first keyframe while its time lasts; the entry's clock
-        keeps running. Without recovery, or when 3 get-up tries fail, the run stops there. `start="front"|"back"` starts lying down.
-        Displacement, turn and gait statistics are measured from the start of plan entry
-        `measure_from` (negative: counted from the end)."""
-        plan = [(str(n), float(s)) for n, s in plan]
-        if not plan:
-            raise PlanError("empty plan")
-        for name, _ in plan:
-            if name not in skills:
-                known = ", ".join(sorted(skills)) or "none"
-                raise PlanError(f"plan names skill '{name}', which is not among the skills given ({known})")
-        mi = measure_from if measure_from >= 0 else len(plan) + measure_from
-        if not 0 <= mi < len(plan):
-            raise PlanError(f"measure_from {measure_from} is outside the plan of {len(plan)} entries")
-        wall0 = time.perf_counter()
-        self.reset(seed, lying=start)
-        if ball is not None:
-            self.place_ball(ball)
-        ex = self.executor()
-        cycle = ex.cycle
-        stats = StatsAccumulator(cycle)
-        res = RunResult()
-        trace = {"t": [], "pos": [], "pitch": [], "roll": [], "yaw": [], "feet": []} if record else None
-        t = 0.0
-        lying = start is not None
-        if lying:
-            ex.falls.lying, ex.falls.direction = True, start
-        stop = False
-
-        def tick() -> object:
-            nonlocal stop
-            s = ex.step()
-            stats.add(s)
-            if trace is not None:
-                trace["t"].append(s.time); trace["pos"].append(s.torso_pos); trace["pitch"].append(s.pitch)
-                trace["roll"].append(s.roll); trace["yaw"].append(s.yaw); trace["feet"].append(s.feet_force)
-            if s.unstable:
-                res.unstable = True
-                stop = True
-            return s
-
-        def get_up(direction: str, until: float) -> bool:
-            """GetUp by direction, then Stand; True when the robot is up again."""
-            nonlocal t
-            for _ in range(MAX_GETUPS):
-                name = GETUP.get(direction or "front")
-                if name not in skills or stop:
-                    return False
-                ex.set_skill(skills[name])
-                while not ex.done and not stop:
-                    tick(); t += cycle
-                    if t > until + 30:
-                        return False
-                if "Stand" in skills:
-                    ex.set_skill(skills["Stand"])
-                    for _ in range(int(round(STAND_AFTER_GETUP / cycle))):
-                        if stop:
-                            break
-                        tick(); t += cycle
-                st = ex.observe()
-                if not st.lying:
-                    return True
-                direction = st.fall_direction or direction
-            return False
-
-        if lying and recover:
-            if get_up(start, 0.0):
-                res.recovered += 1
-        for idx, (name, secs) in enumerate(plan):
-            if stop:
-                break
-            if idx == mi:
-                pos, _ = self.torso_pose()
-                st = ex.observe()
-                stats.begin(pos, st.yaw, t)
-            skill = skills[name]
-            end = t + secs
-            ex.set_skill(skill)
-            while not stop:
-                if t >= end - 1e-9 and (skill.loop or ex.done):
-                    break
-                s = tick(); t += cycle
-                if s.fallen:
-                    res.falls.append(round(s.time, 4))
-                    if recover and get_up(s.fall_direction, end):
-                        res.recovered += 1
-                        if t >= end - 1e-9:
-                            break               # the entry's time went on the get-up: next entry
-                        ex.set_skill(skill)
-                    else:
-                        stop = True
-                        res.stopped_early = True
-        stats.fill(res)
-        res.fell = bool(res.falls) or (start is None and ex.falls.lying)
-        res.sim_seconds = float(self.data.time)
-        res.wall_seconds = time.perf_counter() - wall0
-        pos, yawd = self.torso_pose()
-        res.final_pos, res.final_yaw_deg = pos, yawd
-        if self.ball_home is not None:
-            res.ball_displacement = self.ball_position()[:2] - self.ball_home
-        if trace is not None:
-            res.trace = {k: np.array(v) for k, v in trace.items()}
-        return res
+        return Executor(self, seed)

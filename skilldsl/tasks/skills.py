@@ -16,6 +16,8 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+import numpy as np
+
 from ..diagnostics import Diagnostic, error
 from .base import Evaluation, Task
 
@@ -42,7 +44,8 @@ class SkillTask(Task):
         if seconds is not None:
             self.seconds = float(seconds)
         self.opts = opts
-        self._key = hashlib.sha1(repr((sorted(self.files.items()), self.robot_type, self.noise)).encode()).hexdigest()
+        self._key = hashlib.sha1(repr((sorted(self.files.items()), self.robot_type, self.noise, self.skill,
+                                          sorted(self.base_values.items()))).encode()).hexdigest()
 
     # -- set-up ----------------------------------------------------------------------------------
     @classmethod
@@ -100,7 +103,10 @@ class SkillTask(Task):
                     if n not in templates:
                         templates[n], owner[n] = t, i
             sim = Simulator(robot_type=self.robot_type, noise=self.noise)
-            hit = (sim, templates, owner)
+            base = dict(self.base_values)
+            fixed = {n: t.compile(base) for n, t in templates.items() if n != self.skill}
+            names = templates[self.skill].params.names if self.skill in templates else ()
+            hit = (sim, templates, owner, fixed, tuple(names))
             if len(_CACHE) > 8:
                 _CACHE.clear()
             _CACHE[self._key] = hit
@@ -113,10 +119,21 @@ class SkillTask(Task):
         sp = load_text(text, path).skills[self.skill].params
         return sp.with_defaults({k: v for k, v in self.base_values.items() if k.lstrip("$") in sp})
 
-    def compile_skills(self, values: dict) -> dict:
-        sim, templates, owner = self._world()
-        env = {**self.base_values, **values}
-        return {n: t.compile(env) for n, t in templates.items()}
+    def env(self, x) -> dict:
+        """The optimised skill's environment for a candidate: `x` is the parameter vector (the
+        order of `space().names`) or a mapping name -> value; base values fill the rest."""
+        names = self._world()[4]
+        if isinstance(x, dict):
+            return {**self.base_values, **x}
+        vec = np.asarray(x, dtype=float).ravel()
+        if len(vec) != len(names):
+            raise ValueError(f"{self.skill}: a vector of {len(names)} values is needed, got {len(vec)}")
+        return {**self.base_values, **dict(zip(names, vec.tolist()))}
+
+    def compile_skills(self, x) -> dict:
+        """Every skill of the run: the fixed ones (compiled once per worker) and the candidate."""
+        sim, templates, owner, fixed, _ = self._world()
+        return {**fixed, self.skill: templates[self.skill].compile(self.env(x))}
 
     # -- evaluation ------------------------------------------------------------------------------
     def plan(self) -> list:
@@ -125,13 +142,25 @@ class SkillTask(Task):
     def ball(self):
         return None
 
-    def run(self, values: dict, seed: int):
+    def run(self, x, seed: int):
+        from ..runtime import run_plan
         sim = self._world()[0]
-        skills = self.compile_skills(values)
-        return sim.run(skills, self.plan(), seed, recover=self.recover, ball=self.ball(), measure_from=-1)
+        return run_plan(sim, self.compile_skills(x), self.plan(), seed, recover=self.recover, ball=self.ball(),
+                        measure_from=-1)
 
-    def evaluate(self, values, seed):
-        res = self.run(values, seed)
+    def evaluate(self, x, seed):
+        """Fitness of candidate `x` (vector or mapping) on the run seeded `seed`."""
+        return self._evaluation(self.run(x, seed))
+
+    def evaluate_many(self, x, seeds) -> list:
+        """`evaluate(x, s)` for each seed, with one rollout call for all of them (the same numbers)."""
+        from ..runtime import run_many
+        sim = self._world()[0]
+        rs = run_many(sim, self.compile_skills(x), self.plan(), list(seeds), recover=self.recover, ball=self.ball(),
+                      measure_from=-1)
+        return [self._evaluation(r) for r in rs]
+
+    def _evaluation(self, res):
         if res.unstable:
             raise FloatingPointError("the physics diverged (NaN state); the run stopped there")
         f = float(self.score(res))

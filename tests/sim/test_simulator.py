@@ -8,7 +8,7 @@ import pytest
 
 from skilldsl.robot import load_robot
 from skilldsl.runtime.build import mirror_skill, skill_from_frames
-from skilldsl.sim import PlanError
+from skilldsl.runtime import PlanError
 
 ROBOT = load_robot("nao", 0)
 FLAT = {"llj3": 20, "llj4": -40, "llj5": 20, "rlj3": 20, "rlj4": -40, "rlj5": 20, "llj2": 0, "rlj2": 0, "llj6": 0, "rlj6": 0}

@@ -1,4 +1,5 @@
-"""RunResult: what one simulated run measured (displacement, falls, gait statistics)."""
+"""RunResult: what one simulated run measured (displacement, falls, gait statistics), and
+`measure`, which computes the statistics from the per-cycle observations."""
 
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ class RunResult:
     recovered: int = 0                # falls followed by a successful get-up
     unstable: bool = False            # physics diverged (NaN); the run stopped there
     stopped_early: bool = False       # the run ended before its plan did (fall without recovery)
+    time_limited: bool = False        # the run hit its hard simulated-time limit and was stopped
     final_pos: np.ndarray | None = None   # torso (x, y, z) at the end, world
     final_yaw_deg: float = 0.0
     trace: dict | None = None         # per-cycle arrays when asked for (record=True)
@@ -49,65 +51,33 @@ class RunResult:
             "ball_displacement": None if self.ball_displacement is None else [float(v) for v in self.ball_displacement],
             "measured_seconds": self.measured_seconds, "speed_mps": self.speed,
             "recovered": self.recovered, "unstable": self.unstable, "stopped_early": self.stopped_early,
+            "time_limited": self.time_limited,
         }
         return {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in out.items()}
 
 
-class StatsAccumulator:
-    """Per-cycle statistics from the start of the measured plan entry."""
-
-    def __init__(self, cycle: float):
-        self.cycle = cycle
-        self.active = False
-        self.n = 0
-
-    def begin(self, pos: np.ndarray, yaw: float, t: float) -> None:
-        self.active = True
-        self.origin = np.array(pos[:2], dtype=float)
-        self.yaw0 = yaw
-        self.last_yaw = yaw
-        self.turn = 0.0
-        self.t0 = t
-        self.n = 0
-        self.pitch_sum = self.roll_sum = 0.0
-        self.pitch_peak = self.roll_peak = 0.0
-        self.flight = 0
-        self.sat = 0
-        self.drift = 0.0
-        self.fwd = self.lat = 0.0
-
-    def add(self, s) -> None:
-        if not self.active:
-            return
-        self.n += 1
-        p, r = math.degrees(s.pitch), math.degrees(s.roll)
-        self.pitch_sum += p
-        self.roll_sum += r
-        self.pitch_peak = max(self.pitch_peak, abs(p))
-        self.roll_peak = max(self.roll_peak, abs(r))
-        if not s.lying and float(np.sum(s.feet_force)) <= 1e-6:
-            self.flight += 1
-        if s.saturated:
-            self.sat += 1
-        dyaw = (s.yaw - self.last_yaw + math.pi) % (2 * math.pi) - math.pi
-        self.turn += dyaw
-        self.last_yaw = s.yaw
-        d = s.torso_pos[:2] - self.origin
-        c, sn = math.cos(self.yaw0), math.sin(self.yaw0)
-        self.fwd = c * d[0] + sn * d[1]
-        self.lat = -sn * d[0] + c * d[1]
-        self.drift = max(self.drift, abs(self.lat))
-        self.t_end = s.time
-
-    def fill(self, res: RunResult) -> None:
-        if not self.active or self.n == 0:
-            return
-        res.forward_m, res.lateral_m = float(self.fwd), float(self.lat)
-        res.turn_deg = float(math.degrees(self.turn))
-        res.pitch_mean_deg = self.pitch_sum / self.n
-        res.roll_mean_deg = self.roll_sum / self.n
-        res.pitch_peak_deg, res.roll_peak_deg = self.pitch_peak, self.roll_peak
-        res.flight_fraction = self.flight / self.n
-        res.saturation_s = self.sat * self.cycle
-        res.lateral_drift_m = float(self.drift)
-        res.measured_seconds = self.n * self.cycle
+def measure(res: RunResult, *, cycle: float, max_torque: float, origin: np.ndarray, yaw0: float,
+            pos: np.ndarray, yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray, feet: np.ndarray,
+            max_force: np.ndarray, lying: np.ndarray) -> None:
+    """Fill `res`'s displacement and gait statistics from per-cycle arrays of the measured part
+    (every execution path calls this with the same arrays, so they agree exactly)."""
+    n = len(yaw)
+    if n == 0:
+        return
+    p, r = np.degrees(pitch), np.degrees(roll)
+    res.pitch_mean_deg = float(np.sum(p) / n)
+    res.roll_mean_deg = float(np.sum(r) / n)
+    res.pitch_peak_deg = float(np.max(np.abs(p)))
+    res.roll_peak_deg = float(np.max(np.abs(r)))
+    res.flight_fraction = float(np.count_nonzero(~lying & (np.sum(feet, axis=1) <= 1e-6)) / n)
+    res.saturation_s = float(np.count_nonzero(max_force >= 0.999 * max_torque) * cycle)
+    dyaw = np.diff(np.concatenate([[yaw0], yaw]))
+    dyaw = (dyaw + math.pi) % (2 * math.pi) - math.pi
+    res.turn_deg = float(math.degrees(float(np.sum(dyaw))))
+    d = pos[:, :2] - np.asarray(origin[:2], dtype=float)
+    c, s = math.cos(yaw0), math.sin(yaw0)
+    lat = -s * d[:, 0] + c * d[:, 1]
+    res.forward_m = float(c * d[-1, 0] + s * d[-1, 1])
+    res.lateral_m = float(lat[-1])
+    res.lateral_drift_m = float(np.max(np.abs(lat)))
+    res.measured_seconds = n * cycle

@@ -1,0 +1,422 @@
+"""Where the controller meets the world: a `Trial` plays compiled skills on a world (the
+simulator) through one servo model and one fall detector, and `run_plan` / `run_many` give the
+plan semantics that tasks, the command line and the seed checks use.
+
+Execution: between decisions the commands of a keyframe skill depend only on time and seeded
+noise, so a stretch of cycles (a *segment*) is computed first and rolled out by the world in C
+(`Simulator.rollout`, i.e. `mujoco.rollout`). Events that depend on the state (a fall, the
+physics blowing up) are found afterwards from the segment's per-cycle observations; when one
+happens at cycle c, the world is put back at the segment's start and rolled out again to c
+exactly, and the run continues from there. Results equal those of the per-cycle path
+(`segments=False`, one `mj_step` call per cycle) bit for bit: the commands are the same
+numbers, rollout steps the same physics, and the warm start travels with every snapshot.
+Keyframes with gain scales (setScale) change the servos mid-segment and run per cycle.
+
+    world = Simulator(robot_type=0)
+    res = run_plan(world, skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], seed=3)
+    many = run_many(world, skills, plan, seeds=range(10))      # one rollout call for all seeds
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .falls import FallDetector, angles_from_quat, nose_down_from_quat
+from .player import EPS, KeyframePlayer
+from .result import RunResult, measure
+from .servo import Servo
+
+GETUP = {"front": "GetUp_Front", "back": "GetUp_Back"}
+STAND_AFTER_GETUP = 0.5   # s of Stand after a get-up before the plan resumes
+MAX_GETUPS = 3            # get-up attempts per fall
+GETUP_SLACK = 30.0        # s a get-up may run past its plan entry's end before the run gives up
+HARD_LIMIT_S = 600.0      # no run simulates longer than this, whatever its skills' waits say
+TIME_LIMIT_SLACK = 60.0   # a plan may run this much past the sum of its entries (get-ups)
+
+
+class PlanError(ValueError):
+    """A plan that names a skill the run was not given (or is otherwise malformed)."""
+
+
+def cycles_for(seconds: float, cycle: float) -> int:
+    """Cycles until `seconds` have passed: the smallest n with n * cycle >= seconds - 1e-9."""
+    if seconds <= 1e-9:
+        return 0
+    n = max(0, int(math.ceil((seconds - 1e-9) / cycle)))
+    while n > 0 and (n - 1) * cycle >= seconds - 1e-9:
+        n -= 1
+    while n * cycle < seconds - 1e-9:
+        n += 1
+    return n
+
+
+def cycles_to_done(skill, cycle: float) -> int:
+    """Cycles a one-shot skill takes to play all its keyframes (0 for a LOOP skill)."""
+    if skill.loop or not skill.keyframes:
+        return 0
+    return cycles_for(sum(k.wait for k in skill.keyframes) - EPS, cycle) if sum(k.wait for k in skill.keyframes) > EPS else 0
+
+
+def _uses_scales(skill) -> bool:
+    return any(any(v != 1.0 for v in k.scales.values()) for k in skill.keyframes)
+
+
+class Trial:
+    """The controller side of one run: keyframe player, servo (with the run's command noise)
+    and fall detector, driving `world` from its current state. `play(n)` runs n cycles."""
+
+    def __init__(self, world, seed: int = 0, *, segments: bool = True, noise_deg: float | None = None,
+                 limit_s: float = HARD_LIMIT_S):
+        self.world = world
+        self.cycle = world.cycle
+        robot = world.robot
+        self.max_torque = robot.control.max_torque
+        if noise_deg is None:
+            noise_deg = world.noise_cmd_deg if world.noise else 0.0
+        self.servo = Servo(robot, noise_deg)
+        self.noise = self.servo.noise(seed)
+        self.player = KeyframePlayer(robot.joint_names, self.cycle)
+        self.falls = FallDetector(robot.standing_torso_z)
+        self.segments = bool(segments)
+        self.k = 0
+        self.limit_cycles = cycles_for(min(float(limit_s), HARD_LIMIT_S), self.cycle)
+        self.command = world.joint_angles()
+        self.desired = np.degrees(self.command)
+        self.unstable = False
+        self.time_limited = False
+        self._scaled = False
+        self.log: list = []          # (Observations, lying, skill name) per played segment
+        self.initial = world.observe_now()
+
+    # -- skills ----------------------------------------------------------------------------------
+    def set_skill(self, skill) -> None:
+        self.player.start(skill, self.desired)
+
+    @property
+    def skill(self):
+        return self.player.skill
+
+    @property
+    def done(self) -> bool:
+        return self.player.done
+
+    @property
+    def stopped(self) -> bool:
+        return self.unstable or self.time_limited
+
+    # -- cycles ----------------------------------------------------------------------------------
+    def play(self, n: int, stop_at_fall: bool = False) -> float | None:
+        """Play the active skill for up to `n` cycles. Stops early at a fall (when asked), when
+        the physics blows up, or at the run's time limit. Returns the fall's time, or None."""
+        if self.stopped or n <= 0:
+            return None
+        if self.k + n > self.limit_cycles:
+            n = self.limit_cycles - self.k
+            if n <= 0:
+                self.time_limited = True
+                return None
+            hit_limit = True
+        else:
+            hit_limit = False
+        w = self.world
+        n0 = self.player.n
+        desired, scales = self.player.segment(n)
+        cmds = self.servo.commands(desired, self.command, self.noise.block(self.k, n))
+        scaled = bool(np.any(scales != 1.0))
+        if self.segments and not scaled and not self._scaled:
+            snap = w.snapshot()
+            ob = w.rollout(cmds[None], [snap])[0]
+            cut, fell = self._detect(ob, stop_at_fall)
+            ob_lying = self._lying_tmp
+            if cut < n:
+                w.restore(snap)
+                if cut > 0:
+                    w.rollout(cmds[None, :cut], [snap])
+                ob = ob.head(cut)
+        else:
+            parts, lyings = [], []
+            cut, fell = n, None
+            for i in range(n):
+                if scaled or self._scaled:
+                    w.set_gain_scales(scales[i])
+                    self._scaled = bool(np.any(scales[i] != 1.0))
+                o = w.step_cycle(cmds[i])
+                c, f = self._detect(o, stop_at_fall)
+                if c == 0:                     # the physics blew up in this cycle: drop it
+                    cut = i
+                    break
+                parts.append(o)
+                lyings.append(self._lying_tmp)
+                if f is not None and fell is None:
+                    fell = f
+                if f is not None and stop_at_fall:
+                    cut = i + 1
+                    break
+            ob = _concat(parts) if parts else w.observe_now().head(0)
+            ob_lying = np.concatenate(lyings) if lyings else np.zeros(0, dtype=bool)
+        if cut < n:
+            self.player.n = n0 + cut
+        if cut > 0:
+            self.command = cmds[cut - 1]
+            self.desired = desired[cut - 1]
+        self.k += cut
+        self.log.append((ob, ob_lying, getattr(self.player.skill, "name", None)))
+        if hit_limit and cut == n and not self.unstable:
+            self.time_limited = True
+        return fell
+
+    def _detect(self, ob, stop_at_fall: bool) -> tuple[int, float | None]:
+        """(cycles to keep, time of the first fall or None) of a segment's observations; sets
+        `unstable` when the physics blew up (the cycle that did is dropped)."""
+        n = len(ob)
+        bad = np.nonzero(ob.unstable)[0]
+        end = int(bad[0]) if len(bad) else n
+        yaw, pitch, roll = angles_from_quat(ob.torso_quat[:end])
+        first, lying = self.falls.scan(ob.time[:end], ob.torso_pos[:end, 2], pitch, roll,
+                                       nose_down_from_quat(ob.torso_quat[:end]), stop_at_fall=stop_at_fall)
+        if first is not None and stop_at_fall:
+            self._lying_tmp = lying
+            return first + 1, float(ob.time[first])
+        self._lying_tmp = lying
+        if len(bad):
+            self.unstable = True
+            return end, None if first is None else float(ob.time[first])
+        return n, None if first is None else float(ob.time[first])
+
+    # -- what happened -----------------------------------------------------------------------------
+    def history(self) -> dict:
+        """Per-cycle arrays of everything played so far (time, torso pos / yaw / pitch / roll,
+        feet, max force, lying, skill name)."""
+        obs = [o for o, _, _ in self.log if len(o)]
+        if not obs:
+            z = np.zeros((0,))
+            return {"t": z, "pos": np.zeros((0, 3)), "yaw": z, "pitch": z, "roll": z, "feet": np.zeros((0, 2)),
+                    "max_force": z, "lying": np.zeros(0, dtype=bool), "skill": []}
+        ob = _concat(obs)
+        yaw, pitch, roll = angles_from_quat(ob.torso_quat)
+        names = [nm for o, _, nm in self.log for _ in range(len(o))]
+        return {"t": ob.time, "pos": ob.torso_pos, "yaw": yaw, "pitch": pitch, "roll": roll, "feet": ob.feet_force,
+                "max_force": ob.max_force, "lying": np.concatenate([l for o, l, _ in self.log if len(o)]),
+                "skill": names}
+
+
+def _concat(parts):
+    return type(parts[0]).concat(parts)
+
+
+# ---------------------------------------------------------------------------------------------
+# Plans: [(skill name, seconds), ...]
+
+def _check_plan(skills, plan, measure_from):
+    plan = [(str(n), float(s)) for n, s in plan]
+    if not plan:
+        raise PlanError("empty plan")
+    for name, secs in plan:
+        if name not in skills:
+            known = ", ".join(sorted(skills)) or "none"
+            raise PlanError(f"plan names skill '{name}', which is not among the skills given ({known})")
+        if not math.isfinite(secs) or secs < 0:
+            raise PlanError(f"plan entry {name}: seconds must be a finite number >= 0, not {secs}")
+    mi = measure_from if measure_from >= 0 else len(plan) + measure_from
+    if not 0 <= mi < len(plan):
+        raise PlanError(f"measure_from {measure_from} is outside the plan of {len(plan)} entries")
+    return plan, mi
+
+
+def _time_limit(plan, limit_s):
+    if limit_s is None:
+        limit_s = sum(s for _, s in plan) + TIME_LIMIT_SLACK
+    return min(float(limit_s), HARD_LIMIT_S)
+
+
+def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: int = 0, *,
+             recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
+             start: str | None = None, record: bool = False, segments: bool = True,
+             limit_s: float | None = None) -> RunResult:
+    """Run `plan` (a list of (skill name, seconds)) from the reset pose, seeded.
+
+    A LOOP skill runs for its seconds; a one-shot runs to its end, then holds its last pose
+    until its seconds have passed. On a fall, with recover=True and GetUp_Front / GetUp_Back
+    (by fall direction) in `skills`, the get-up runs, then Stand (if given) for 0.5 s, then the
+    plan entry resumes from its first keyframe while its time lasts; the entry's clock keeps
+    running. Without recovery, or when 3 get-up tries fail, the run stops there.
+    `start="front"|"back"` starts lying down. Displacement, turn and gait statistics are
+    measured from the start of plan entry `measure_from` (negative: counted from the end).
+    No run simulates past `limit_s` (default: the plan's seconds + 60 s; never past 600 s)."""
+    plan, mi = _check_plan(skills, plan, measure_from)
+    wall0 = time.perf_counter()
+    world.reset(seed, lying=start)
+    if ball is not None:
+        world.place_ball(ball)
+    tr = Trial(world, seed, segments=segments, limit_s=_time_limit(plan, limit_s))
+    res = RunResult()
+    cyc = tr.cycle
+
+    def get_up(direction: str | None, until_k: int) -> bool:
+        for _ in range(MAX_GETUPS):
+            name = GETUP.get(direction or "front")
+            if name not in skills or tr.stopped:
+                return False
+            tr.set_skill(skills[name])
+            need = cycles_to_done(skills[name], cyc)
+            cap = until_k + cycles_for(GETUP_SLACK, cyc) - tr.k
+            tr.play(min(need, max(cap, 0) + 1))
+            if need > cap:
+                return False
+            if "Stand" in skills and not tr.stopped:
+                tr.set_skill(skills["Stand"])
+                tr.play(int(round(STAND_AFTER_GETUP / cyc)))
+            if tr.stopped:
+                return False
+            if not tr.falls.lying:
+                return True
+            direction = tr.falls.direction or direction
+        return False
+
+    if start is not None:
+        tr.falls.lying, tr.falls.direction = True, start
+        if recover and get_up(start, 0):
+            res.recovered += 1
+    m0 = None
+    for idx, (name, secs) in enumerate(plan):
+        if tr.stopped:
+            break
+        if idx == mi:
+            m0 = (tr.k, len(tr.log))
+        skill = skills[name]
+        end_k = tr.k + cycles_for(secs, cyc)
+        tr.set_skill(skill)
+        while not tr.stopped:
+            n = max(end_k - tr.k, 0 if skill.loop else cycles_to_done(skill, cyc) - tr.player.n)
+            if n <= 0:
+                break
+            fell = tr.play(n, stop_at_fall=True)
+            if fell is None:
+                break
+            res.falls.append(round(fell, 4))
+            if recover and get_up(tr.falls.direction, end_k):
+                res.recovered += 1
+                if tr.k >= end_k:
+                    break
+                tr.set_skill(skill)
+            else:
+                if not tr.stopped:
+                    res.stopped_early = True
+                break
+        if res.stopped_early:
+            break
+    _finish(tr, res, m0, start, world.ball_home if ball is not None else None, world.ball_position(), record)
+    res.wall_seconds = time.perf_counter() - wall0
+    return res
+
+
+def _finish(tr: Trial, res: RunResult, m0, start, ball_home, ball_now, record) -> None:
+    h = tr.history()
+    init = tr.initial
+    if m0 is not None:
+        k0 = m0[0]
+        if k0 == 0:
+            opos, oquat = init.torso_pos[0], init.torso_quat[0]
+        else:
+            opos, oquat = h["pos"][k0 - 1], None
+        yaw0 = float(angles_from_quat(oquat)[0]) if oquat is not None else float(h["yaw"][k0 - 1])
+        sl = slice(k0, len(h["t"]))
+        measure(res, cycle=tr.cycle, max_torque=tr.max_torque, origin=opos, yaw0=yaw0, pos=h["pos"][sl],
+                yaw=h["yaw"][sl], pitch=h["pitch"][sl], roll=h["roll"][sl], feet=h["feet"][sl],
+                max_force=h["max_force"][sl], lying=h["lying"][sl])
+    res.fell = bool(res.falls) or (start is None and tr.falls.lying)
+    res.unstable = tr.unstable
+    res.time_limited = tr.time_limited
+    if tr.time_limited:
+        res.stopped_early = True
+    res.sim_seconds = tr.k * tr.cycle
+    if len(h["t"]):
+        res.final_pos = np.array(h["pos"][-1])
+        res.final_yaw_deg = math.degrees(float(h["yaw"][-1]))
+    else:
+        res.final_pos = np.array(init.torso_pos[0])
+        res.final_yaw_deg = math.degrees(float(angles_from_quat(init.torso_quat[0])[0]))
+    if ball_home is not None:
+        res.ball_displacement = np.asarray(ball_now[:2], dtype=float) - ball_home
+    if record:
+        res.trace = h
+
+
+def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: Sequence[int], *,
+             recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
+             nthread: int = 1, limit_s: float | None = None) -> list[RunResult]:
+    """`run_plan` for many seeds with one rollout call for all of them (threads in C when
+    nthread > 1). Each result equals `run_plan(world, skills, plan, seed, ...)`'s: a seed that
+    falls and must get up is re-run through `run_plan` from the start."""
+    plan, mi = _check_plan(skills, plan, measure_from)
+    seeds = [int(s) for s in seeds]
+    if len(seeds) <= 1 or any(_uses_scales(skills[n]) for n, _ in plan):
+        return [run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
+                         limit_s=limit_s) for s in seeds]
+    wall0 = time.perf_counter()
+    cyc = world.cycle
+    lim = _time_limit(plan, limit_s)
+    # commands of the whole plan per seed, as run_plan plays them when nothing falls
+    trials, snaps, desired, bounds = [], [], [], None
+    for s in seeds:
+        world.reset(s)
+        if ball is not None:
+            world.place_ball(ball)
+        tr = Trial(world, s, limit_s=lim)
+        segs, b, k, needed = [], [], 0, 0
+        for name, secs in plan:
+            sk = skills[name]
+            tr.set_skill(sk)
+            n = max(cycles_for(secs, cyc), cycles_to_done(sk, cyc))
+            needed += n
+            n = max(0, min(n, tr.limit_cycles - k))
+            b.append(k)
+            if n > 0:
+                d, _ = tr.player.segment(n)
+                segs.append(d)
+                tr.desired = d[-1]
+                k += n
+        bounds = b + [k]
+        trials.append(tr)
+        snaps.append(world.snapshot())
+        desired.append(np.concatenate(segs) if segs else np.zeros((0, len(world.joint_names))))
+    C = bounds[-1]
+    if C == 0:
+        return [run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
+                         limit_s=limit_s) for s in seeds]
+    servo = trials[0].servo
+    noise = np.array([t.noise.block(0, C) for t in trials])
+    prev = np.array([t.command for t in trials])
+    cmds = servo.commands(np.array(desired), prev, noise)
+    obs = world.rollout(cmds, snaps, nthread=nthread)
+    wall = (time.perf_counter() - wall0) / len(seeds)
+    home = None if ball is None else np.array(ball[:2], dtype=float)
+    out = []
+    for b, s in enumerate(seeds):
+        tr, ob = trials[b], obs[b]
+        cut, fell = tr._detect(ob, stop_at_fall=True)
+        if fell is not None and recover:
+            out.append(run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
+                                limit_s=limit_s))
+            continue
+        res = RunResult()
+        tr.log = [(ob.head(cut), tr._lying_tmp[:cut], None)]
+        tr.k = cut
+        if fell is not None:
+            res.falls.append(round(fell, 4))
+            res.stopped_early = True
+        elif tr.unstable:
+            pass
+        elif needed > C:
+            tr.time_limited = True
+        started = cut > bounds[mi] if fell is not None else (cut >= bounds[mi])
+        m0 = (bounds[mi], 0) if started else None
+        ball_now = ob.ball_pos[cut - 1] if cut > 0 else trials[b].initial.ball_pos[0]
+        _finish(tr, res, m0, None, home, ball_now, False)
+        res.wall_seconds = wall
+        out.append(res)
+    return out

@@ -1,0 +1,111 @@
+"""The execution paths agree exactly: per-cycle stepping, open-loop segments rolled out in C,
+and batches of seeds in one rollout call give the same RunResult, bit for bit, including runs
+that fall and get up, skills with gain scales, kicks and starts lying down."""
+
+import numpy as np
+import pytest
+
+from skilldsl.robot import load_robot
+from skilldsl.runtime import Servo, run_many, run_plan
+from skilldsl.runtime.build import skill_from_frames
+from skilldsl.runtime.player import KeyframePlayer
+from skilldsl.sim import Simulator
+from skilldsl.sim.load import library_skills
+
+
+@pytest.fixture(scope="module")
+def world():
+    return Simulator(robot_type=0, noise=True)
+
+
+@pytest.fixture(scope="module")
+def skills():
+    return library_skills(0)
+
+
+def _same(a, b):
+    ja, jb = a.to_json(), b.to_json()
+    ja.pop("wall_seconds"), jb.pop("wall_seconds")
+    assert ja == jb
+
+
+def _topple(robot):
+    """A walk-like skill that throws the robot forward: it falls within a second or two."""
+    return skill_from_frames(robot, "Topple", [
+        {"set": {"llj3": 60, "rlj3": 60, "llj5": -40, "rlj5": -40, "laj1": 60, "raj1": 60}, "wait": 0.3},
+        {"set": {"llj3": 20, "rlj3": 20}, "wait": 0.3}], loop=True)
+
+
+@pytest.mark.parametrize("plan,kw", [
+    ([("Stand", 0.5), ("WalkFront_S", 3.0)], {}),
+    ([("Stand", 1.0), ("Kick_L", 4.0)], {"ball": (0.18, 0.055), "recover": False}),
+    ([("GetUp_Back", 0.0), ("Stand", 1.0)], {"start": "back", "recover": False}),
+])
+def test_segments_equal_per_cycle(world, skills, plan, kw):
+    for seed in (0, 1):
+        _same(run_plan(world, skills, plan, seed, segments=False, **kw), run_plan(world, skills, plan, seed, **kw))
+
+
+def test_a_fall_and_its_get_up_are_the_same_on_every_path(world, skills):
+    sk = dict(skills, Topple=_topple(world.robot))
+    plan = [("Stand", 0.5), ("Topple", 6.0)]
+    a = run_plan(world, sk, plan, 3, segments=False)
+    b = run_plan(world, sk, plan, 3)
+    assert a.falls, "the test skill must make the robot fall"
+    _same(a, b)
+    _same(b, run_many(world, sk, plan, [3, 4])[0])
+    no = run_plan(world, sk, plan, 3, recover=False)
+    assert no.stopped_early and no.falls == a.falls[:1] and no.sim_seconds < a.sim_seconds
+
+
+def test_gain_scales_run_per_cycle_and_agree(world, skills):
+    sk = skill_from_frames(world.robot, "Soft", [{"set": {"llj3": 30}, "scale": {"llj3": 0.5}, "wait": 0.2},
+                                                 {"set": {"llj3": 20}, "wait": 0.2}], loop=True)
+    s = dict(skills, Soft=sk)
+    plan = [("Stand", 0.3), ("Soft", 1.0)]
+    _same(run_plan(world, s, plan, 2, segments=False), run_plan(world, s, plan, 2))
+
+
+def test_run_many_equals_run_plan_per_seed(world, skills):
+    plan = [("Stand", 0.5), ("Turn_L", 2.0), ("WalkBack_S", 2.0)]
+    many = run_many(world, skills, plan, [5, 6, 7], nthread=2)
+    for seed, m in zip((5, 6, 7), many):
+        _same(m, run_plan(world, skills, plan, seed))
+    assert len({round(m.turn_deg, 9) for m in many}) == 3          # the seeds' noise differs
+
+
+def test_every_run_has_a_hard_time_limit(world, skills):
+    long = skill_from_frames(world.robot, "Long", [{"set": {"llj3": 25}, "wait": 500.0}])
+    r = run_plan(world, dict(skills, Long=long), [("Long", 1.0)], 0, limit_s=2.0)
+    assert r.time_limited and r.stopped_early and r.sim_seconds == pytest.approx(2.0)
+    r = run_plan(world, dict(skills, Long=long), [("Long", 1.0)], 0)     # default: plan + 60 s
+    assert r.time_limited and r.sim_seconds == pytest.approx(61.0)
+
+
+def test_player_segment_equals_step_by_step(skills):
+    robot = load_robot("nao", 0)
+    start = np.array(list(robot.default_pose().values())) + 3.0
+    for name, sk in skills.items():
+        a, b = KeyframePlayer(robot.joint_names), KeyframePlayer(robot.joint_names)
+        a.start(sk, start), b.start(sk, start)
+        steps = [a.step() for _ in range(120)]
+        parts = [b.segment(n) for n in (1, 13, 50, 56)]
+        assert np.array_equal(np.array([s[0] for s in steps]), np.concatenate([p[0] for p in parts])), name
+        assert np.array_equal(np.array([s[1] for s in steps]), np.concatenate([p[1] for p in parts])), name
+
+
+def test_servo_rate_limit_and_clamp_batch_equals_single():
+    robot = load_robot("nao", 0)
+    sv = Servo(robot, noise_deg=0.5)
+    rng = np.random.default_rng(0)
+    desired = rng.uniform(-200, 200, (2, 30, len(robot.joints)))
+    prev = np.zeros((2, len(robot.joints)))
+    noise = np.array([sv.noise(s).block(0, 30) for s in (1, 2)])
+    batch = sv.commands(desired, prev, noise)
+    for b in range(2):
+        assert np.array_equal(batch[b], sv.commands(desired[b], prev[b], noise[b]))
+    step = np.abs(np.diff(np.concatenate([prev[:, None], batch], axis=1), axis=1))
+    assert np.all(step <= sv.max_step + 1e-12) and np.all(batch >= sv.lo) and np.all(batch <= sv.hi)
+    # the noise of cycle k depends only on (seed, k): any split of the run sees the same draws
+    n = sv.noise(9)
+    assert np.array_equal(np.concatenate([n.block(0, 300), n.block(300, 17)]), sv.noise(9).block(0, 317))
