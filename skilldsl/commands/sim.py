@@ -115,6 +115,28 @@ def cmd_sim(args) -> int:
     return 0
 
 
+def _compare_skills(args, which: str):
+    """Skills compiled with the parameter file `which` ('seed': the file's own defaults) on top of
+    --params; (skills, None) or (None, exit code)."""
+    from ..robot import ProfileError
+    from ..sim.load import skills_for_run
+    extra = [] if which.lower() in ("seed", "defaults") else [which]
+    if extra and not Path(which).is_file():
+        return None, _fail(f"--compare: {which}: no such parameter file (or write 'seed' for the skill's defaults)")
+    try:
+        skills, diags = skills_for_run(Path(args.file), list(args.params or ()) + extra, args.robot_type)
+    except ProfileError as exc:
+        return None, _fail(str(exc))
+    if any(d.severity is Severity.ERROR for d in diags):
+        print(render_all(diags), file=sys.stderr)
+        return None, 1
+    return skills, None
+
+
+def _compare_label(which: str) -> str:
+    return "seed" if which.lower() in ("seed", "defaults") else Path(which).name
+
+
 def cmd_render(args) -> int:
     import os
     os.environ.setdefault("MUJOCO_GL", "egl")     # before mujoco is imported: offscreen by default
@@ -125,20 +147,37 @@ def cmd_render(args) -> int:
     suffix = out.suffix.lower()
     if suffix not in (".png", ".gif", ".mp4"):
         return _fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
+    labels = ("", "")
+    pair = None
+    if args.compare is not None:
+        if suffix == ".png" and args.at is not None:
+            return _fail("--compare draws a contact sheet (.png) or a video (.gif, .mp4), not an --at snapshot")
+        a, code = _compare_skills(args, args.compare[0])
+        if a is None:
+            return code
+        b, code = _compare_skills(args, args.compare[1])
+        if b is None:
+            return code
+        skills, pair = a, b
+        labels = (_compare_label(args.compare[0]), _compare_label(args.compare[1]))
     from ..sim import render as R
+    ball = tuple(args.ball) if args.ball is not None else R.kick_ball(args.skill)
     try:
         sim = _simulator(args)
         if suffix == ".png" and args.at is None:
-            R.contact_sheet(sim, skills[args.skill], out, width=args.width, height=args.height)
-            print(f"wrote {out} (one image per keyframe of {args.skill})")
+            R.contact_sheet(sim, skills[args.skill], out, width=args.width, height=args.height, ball=ball,
+                            compare=pair[args.skill] if pair else None, labels=labels)
+            print(f"wrote {out} (each keyframe of {args.skill} from the side and the front"
+                  f"{', ' + ' vs '.join(labels) if pair else ''})")
         elif suffix == ".png":
             plan = _plan(skills, args.skill, args.at, args.lead_in)
-            R.snapshot(sim, skills, plan, args.seed, out, width=args.width, height=args.height)
+            R.snapshot(sim, skills, plan, args.seed, out, width=args.width, height=args.height, ball=ball)
             print(f"wrote {out} ({args.skill} at {args.at:g} s)")
         else:
             plan = _plan(skills, args.skill, args.seconds, args.lead_in)
-            n = R.video(sim, skills, plan, args.seed, out, fps=args.fps, width=args.width, height=args.height)
-            print(f"wrote {out} ({n} frames)")
+            n = R.video(sim, skills, plan, args.seed, out, fps=args.fps, width=args.width, height=args.height,
+                        ball=ball, compare=pair, labels=labels)
+            print(f"wrote {out} ({n} frames{', ' + ' | '.join(labels) + ' side by side' if pair else ''})")
     except (R.RenderError, _BadOption) as exc:
         return _fail(str(exc))
     except KeyboardInterrupt:
@@ -190,6 +229,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fps", type=int, default=25)
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
+    p.add_argument("--ball", type=float, nargs=2, metavar=("X", "Y"),
+                   help="place the ball at (X, Y) m (default for kick skills: in front of the kicking foot)")
+    p.add_argument("--compare", nargs=2, metavar=("A", "B"),
+                   help="two parameter files side by side, e.g. 'seed runs/.../best_params.toml' "
+                        "('seed': the skill's own defaults); same noise seed for both")
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("view", help="run a skill in MuJoCo's interactive viewer (needs a display)")
