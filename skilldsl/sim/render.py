@@ -122,28 +122,47 @@ def pose_image(sim, pose_deg: dict, width: int = 320, height: int = 320, rendere
     import mujoco
     sim.noise, noise = False, sim.noise
     try:
-        if ball is not None:
-            # the ball lies where it would relative to the stance foot: a static pose stands with
-            # its torso at the origin, so a weight shift moves the feet, not the torso
-            sim.reset(0)
-            ref = _feet(sim)
+        sim.reset(0)
+        ref = _feet(sim)
         sim.reset(0, pose=pose_deg)
     finally:
         sim.noise = noise
+    _stand_on_stance_foot(sim, ref)
     if ball is not None:
-        now = _feet(sim)
-        stance = min(now, key=lambda f: now[f][2])
-        shift = now[stance][:2] - ref[stance][:2]
-        sim.place_ball((ball[0] + shift[0], ball[1] + shift[1]))
+        sim.place_ball(ball)
     mujoco.mj_forward(sim.model, sim.data)
     r = renderer or _renderer(sim, width, height)
     return _frame(r, sim, **VIEWS[view], relative=False)
 
 
-def _feet(sim) -> dict[str, np.ndarray]:
+def _feet(sim) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Position and rotation matrix of each foot."""
     import mujoco
     mujoco.mj_forward(sim.model, sim.data)
-    return {f: sim.data.xpos[sim.model.body(f).id].copy() for f in ("lfoot", "rfoot")}
+    return {f: (sim.data.xpos[sim.model.body(f).id].copy(), sim.data.xmat[sim.model.body(f).id].reshape(3, 3).copy())
+            for f in ("lfoot", "rfoot")}
+
+
+def _stand_on_stance_foot(sim, ref) -> None:
+    """Move the whole robot so that its stance foot (the lower one with the torso upright) lies as
+    it does in the reset pose: flat on the ground, where the robot stood. A static pose then shows
+    what the keyframe does to a standing robot (a bow tilts the torso, a weight shift moves the
+    torso over the foot) instead of swinging the legs under a fixed torso."""
+    import mujoco
+    now = _feet(sim)
+    stance = min(now, key=lambda f: now[f][0][2])
+    (p_f, R_f), (p_r, R_r) = now[stance], ref[stance]
+    rot = R_r @ R_f.T                                   # takes the foot's frame onto the reference's
+    d = sim.data
+    p_t = d.qpos[0:3].copy()
+    R_t = np.zeros(9)
+    mujoco.mju_quat2Mat(R_t, d.qpos[3:7])
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, (rot @ R_t.reshape(3, 3)).ravel())
+    d.qpos[3:7] = q
+    d.qpos[0:3] = p_r + rot @ (p_t - p_f)
+    d.qvel[:] = 0
+    mujoco.mj_forward(sim.model, d)
 
 
 def contact_sheet(sim, skill, out: str | Path, width: int = 640, height: int = 480,
