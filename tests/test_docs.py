@@ -221,8 +221,12 @@ def _run_slow_sh(cmd: str) -> tuple[int, str]:
         cmd = sys.executable + cmd[cmd.index(" "):]
     if "skilldsl render" in cmd and "--width" not in cmd:
         cmd = re.sub(r"--seconds [\d.]+", "--seconds 0.4", cmd) + " --width 160 --height 120"
-    if "skilldsl optimize" in cmd and "--budget" not in cmd:
-        cmd += " --budget 8 --popsize 4 --avg 1"
+    if "skilldsl optimize" in cmd or "skilldsl compare-algorithms" in cmd:
+        for opt, v in (("--budget", "8"), ("--popsize", "4"), ("--avg", "1")):
+            if opt not in cmd:
+                cmd += f" {opt} {v}"
+    if "benchmarks/bench_sim.py" in cmd and "--repeats" not in cmd:
+        cmd = cmd.split("#")[0].rstrip() + " --repeats 1"
     p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=900,
                        env=dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]))
     return p.returncode, p.stdout + p.stderr
