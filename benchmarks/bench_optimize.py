@@ -3,11 +3,15 @@
     python benchmarks/bench_optimize.py throughput [--evals 20]
         15 s walk_front evaluations per second with 1 and 2 workers (the harness's own dispatch),
         and the same number of physics steps of the same model by mujoco.rollout with zero
-        control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.9).
+        control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.95).
 
     python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000]
         CMA-ES on WalkFront_S at the paper's budget (50 generations x 30 x 10), wall time and the
         re-evaluated walk speed (10 fresh noisy runs, with falls). Resumable: run it again after Ctrl-C.
+
+    python benchmarks/bench_optimize.py trial [--repeats 5]
+        Wall time per simulated second of a time-to-score-length trial (60 s: walks, turns, side
+        steps, a kick, transitions, and a fall with its get-up) against a 15 s walk_front run.
 """
 
 from __future__ import annotations
@@ -83,8 +87,40 @@ def throughput(n_evals: int):
         print(f"rollout  {w} thread(s):  {n_evals} x {steps} steps in {dt:6.2f} s = {rate:5.2f} eval-equivalents/s "
               f"({rate * steps:8.0f} steps/s)")
     for w in (1, 2):
-        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.9)")
+        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.95)")
     return {"steps_per_eval": steps, "ours_eval_per_s": ours, "ratio": ratios}
+
+
+def trial(repeats: int):
+    """A 60 s trial of many skills with transitions and a get-up vs a plain walk, per simulated second."""
+    from skilldsl.runtime import run_plan
+    from skilldsl.runtime.build import skill_from_frames
+    from skilldsl.sim import Simulator
+    from skilldsl.sim.load import library_skills
+    sim = Simulator()
+    sk = library_skills(0)
+    # a skill that throws the robot forward, so that the trial has a fall and a get-up in it
+    sk["Topple"] = skill_from_frames(sim.robot, "Topple", [
+        {"set": {"llj3": 60, "rlj3": 60, "llj5": -40, "rlj5": -40, "laj1": 60, "raj1": 60}, "wait": 0.3},
+        {"set": {"llj3": 20, "rlj3": 20}, "wait": 0.3}], loop=True)
+    plan = [("Stand", 0.5)]
+    for _ in range(6):
+        plan += [("WalkFront_S", 2.0), ("Turn_L", 0.96), ("WalkFront_S", 1.28), ("Side_R", 0.96), ("Stand", 0.5),
+                 ("WalkBack_S", 0.96), ("Turn_R", 0.64), ("Stand", 0.5)]
+    plan += [("Topple", 3.0), ("Stand", 1.0), ("Kick_L", 3.0)]
+    walk = [("Stand", 0.5), ("WalkFront_S", 15.0)]
+    rows = {}
+    for label, p in (("walk_front 15 s", walk), ("mixed 60 s trial", plan)):
+        per = []
+        for r in range(repeats):
+            t0 = time.perf_counter()
+            res = run_plan(sim, sk, p, r)
+            per.append((time.perf_counter() - t0) / res.sim_seconds)
+        per.sort()
+        rows[label] = per[len(per) // 2]
+        print(f"{label:18s} {res.sim_seconds:5.1f} s simulated, {len(p)} plan entries, falls {len(res.falls)}, "
+              f"get-ups {res.recovered}: {rows[label] * 1000:6.2f} ms wall per simulated second (median of {repeats})")
+    print(f"ratio trial / walk: {rows['mixed 60 s trial'] / rows['walk_front 15 s']:.2f}  (goal <= 1.0)")
 
 
 def paper(out: str, budget: int, popsize: int, avg: int, workers):
@@ -93,7 +129,8 @@ def paper(out: str, budget: int, popsize: int, avg: int, workers):
     from pathlib import Path
     task = _task()
     space = task.space()
-    resume = (Path(out) / "checkpoint.pkl").exists()
+    from skilldsl.optimize.checkpoint import CHECKPOINT
+    resume = (Path(out) / CHECKPOINT).exists()
     t0 = time.perf_counter()
     res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=0, out=out,
                    resume=resume, workers=workers, progress=default_progress("CMA-ES, paper budget"),
@@ -110,6 +147,8 @@ def main():
     sub = ap.add_subparsers(dest="what", required=True)
     t = sub.add_parser("throughput")
     t.add_argument("--evals", type=int, default=20)
+    tr = sub.add_parser("trial")
+    tr.add_argument("--repeats", type=int, default=5)
     p = sub.add_parser("paper")
     p.add_argument("--out", default="runs/bench-paper")
     p.add_argument("--budget", type=int, default=15000)
@@ -119,6 +158,8 @@ def main():
     a = ap.parse_args()
     if a.what == "throughput":
         throughput(a.evals)
+    elif a.what == "trial":
+        trial(a.repeats)
     else:
         paper(a.out, a.budget, a.popsize, a.avg, a.workers)
 

@@ -36,6 +36,7 @@ MAX_GETUPS = 3            # get-up attempts per fall
 GETUP_SLACK = 30.0        # s a get-up may run past its plan entry's end before the run gives up
 HARD_LIMIT_S = 600.0      # no run simulates longer than this, whatever its skills' waits say
 TIME_LIMIT_SLACK = 60.0   # a plan may run this much past the sum of its entries (get-ups)
+CHUNK = 50                # cycles per rollout call within a segment (a fall replays at most this)
 
 
 class PlanError(ValueError):
@@ -128,15 +129,28 @@ class Trial:
         cmds = self.servo.commands(desired, self.command, self.noise.block(self.k, n))
         scaled = bool(np.any(scales != 1.0))
         if self.segments and not scaled and not self._scaled:
-            snap = w.snapshot()
-            ob = w.rollout(cmds[None], [snap])[0]
-            cut, fell = self._detect(ob, stop_at_fall)
-            ob_lying = self._lying_tmp
-            if cut < n:
-                w.restore(snap)
-                if cut > 0:
-                    w.rollout(cmds[None, :cut], [snap])
-                ob = ob.head(cut)
+            # chunks of at most CHUNK cycles: a fall is replayed from its chunk's start only
+            parts, lyings = [], []
+            cut, fell = 0, None
+            while cut < n:
+                m = min(CHUNK, n - cut)
+                snap = w.snapshot()
+                ob = w.rollout(cmds[None, cut:cut + m], [snap])[0]
+                c, f = self._detect(ob, stop_at_fall)
+                if c < m:
+                    w.restore(snap)
+                    if c > 0:
+                        w.rollout(cmds[None, cut:cut + c], [snap])
+                    ob = ob.head(c)
+                parts.append(ob)
+                lyings.append(self._lying_tmp)
+                if f is not None and fell is None:
+                    fell = f
+                cut += c
+                if c < m:
+                    break
+            ob = _concat(parts)
+            ob_lying = np.concatenate(lyings)
         else:
             parts, lyings = [], []
             cut, fell = n, None

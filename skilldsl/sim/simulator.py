@@ -257,20 +257,24 @@ class Simulator:
         from mujoco import rollout as _rollout
         B, C, _ = commands.shape
         m = self.model
-        ctrl = np.zeros((B, C, m.nu))
-        ctrl[:, :, self.act_ids] = commands
-        ctrl = np.repeat(ctrl, self.nstep, axis=1)
-        init = np.array([s.state for s in starts])
-        warm = np.array([s.warmstart for s in starts])
-        data = self.data if B == 1 else self._datas(max(1, min(int(nthread), B)))
-        state, sens = _rollout.rollout(m, data, init, ctrl, initial_warmstart=warm)
+        nthread = max(1, min(int(nthread), B))
+        per_call = max(2, nthread)           # rollout returns every physics step: bound the memory
         last = np.arange(1, C + 1) * self.nstep - 1
         a = 1 + self.ball_qadr
         out = []
-        for b in range(B):
-            t = state[b, last, 0]
-            t_expect = init[b, 0] + (np.arange(1, C + 1) * self.nstep) * self.timestep
-            out.append(self._observations(t, t_expect, sens[b, last], state[b, last, a:a + 3], False))
+        for b0 in range(0, B, per_call):
+            nb = min(per_call, B - b0)
+            ctrl = np.zeros((nb, C, m.nu))
+            ctrl[:, :, self.act_ids] = commands[b0:b0 + nb]
+            ctrl = np.repeat(ctrl, self.nstep, axis=1)
+            init = np.array([s.state for s in starts[b0:b0 + nb]])
+            warm = np.array([s.warmstart for s in starts[b0:b0 + nb]])
+            data = self.data if B == 1 else self._datas(min(nthread, nb))
+            state, sens = _rollout.rollout(m, data, init, ctrl, initial_warmstart=warm)
+            for b in range(nb):
+                t = state[b, last, 0]
+                t_expect = init[b, 0] + (np.arange(1, C + 1) * self.nstep) * self.timestep
+                out.append(self._observations(t, t_expect, sens[b, last], state[b, last, a:a + 3], False))
         if B == 1:
             mujoco.mj_forward(m, self.data)
         return out
