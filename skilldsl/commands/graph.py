@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
+from ..files import OutputRefused, atomic_write, check_outputs
+from .lang import add_allow_path
 
 
 def _color(stream) -> bool:
@@ -31,10 +33,10 @@ def _io_failed(diags) -> bool:
     return any(d.code == "G002" for d in diags)
 
 
-def _load_readable(path):
+def _load_readable(path, allow=()):
     """The agent and its errors, or (None, errors) after printing them when it cannot be read."""
     from ..graph import load_agent
-    agent = load_agent(path)
+    agent = load_agent(path, allow=allow or ())
     errs = [d for d in agent.diagnostics if d.is_error]
     if _io_failed(errs):
         _print_diags(errs, "text", sys.stderr)
@@ -46,7 +48,7 @@ def cmd_check(args) -> int:
     from ..graph import check, load_agent
     all_diags, unreadable = [], False
     for path in args.agents:
-        agent = load_agent(path)
+        agent = load_agent(path, allow=args.allow_path or ())
         diags = check(agent, max_jump=None if args.max_jump < 0 else args.max_jump)
         unreadable |= _io_failed(diags)
         all_diags.extend(diags)
@@ -62,9 +64,16 @@ def cmd_check(args) -> int:
 
 def cmd_render(args) -> int:
     from ..graph.render import RenderError, load_stats, render
-    agent, diags = _load_readable(args.agent)
+    agent, diags = _load_readable(args.agent, args.allow_path)
     if agent is None:
         return 2
+    inputs = [args.agent, args.stats, *agent_inputs(agent)]
+    if args.output:
+        try:
+            check_outputs([args.output], inputs)
+        except OutputRefused as exc:
+            print(f"skilldsl: {exc}; nothing written", file=sys.stderr)
+            return 2
     if diags:   # draw what can be drawn, but say what is wrong with it
         _print_diags(diags, "text", sys.stderr)
     stats = None
@@ -82,8 +91,10 @@ def cmd_render(args) -> int:
         return 2
     if args.output:
         try:
-            Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-            Path(args.output).write_text(text, encoding="utf-8")
+            atomic_write(args.output, text, inputs)
+        except OutputRefused as exc:
+            print(f"skilldsl: {exc}; nothing written", file=sys.stderr)
+            return 2
         except OSError as exc:
             print(f"skilldsl: cannot write {args.output}: {exc.strerror}", file=sys.stderr)
             return 2
@@ -91,6 +102,13 @@ def cmd_render(args) -> int:
     else:
         sys.stdout.write(text)
     return 1 if diags else 0
+
+
+def agent_inputs(agent) -> list[str]:
+    """The files an agent read: its skill files and parameter files (outputs must not be these)."""
+    out = [ls.file for ls in agent.loaded.values() if ls.file]
+    out += [str(n.params_file) for n in agent.nodes.values() if n.params_file is not None]
+    return out
 
 
 def _format_from_suffix(path):
@@ -102,7 +120,7 @@ def _format_from_suffix(path):
 
 def cmd_route(args) -> int:
     from ..graph import find_route
-    agent, errs = _load_readable(args.agent)
+    agent, errs = _load_readable(args.agent, args.allow_path)
     if agent is None:
         return 2
     path, diags = find_route(agent, args.current, args.wanted)
@@ -118,11 +136,12 @@ def cmd_route(args) -> int:
 
 def cmd_decouple(args) -> int:
     from ..graph.decouple import decouple
-    res = decouple(args.agent, args.skill, args.fast, out=args.output, params=args.params, force=args.force)
+    res = decouple(args.agent, args.skill, args.fast, out=args.output, params=args.params, force=args.force,
+                   allow=args.allow_path or ())
     if res.diagnostics:
         _print_diags(res.diagnostics, args.format, sys.stderr)
     if res.text is None:
-        io = any(d.code in ("G002", "G181", "G182") for d in res.diagnostics)
+        io = any(d.code in ("G002", "G181", "G182", "G184") for d in res.diagnostics)
         return 2 if io else 1
     if args.output is None:
         sys.stdout.write(res.text)
@@ -146,6 +165,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "negative: off)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    add_allow_path(p)
     p.set_defaults(func=cmd_check)
 
     p = gsub.add_parser("render", help="draw an agent: dot, mermaid, svg (Graphviz), html, md; or json (the graph as data)")
@@ -154,6 +174,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="output format (default: from -o's suffix, else dot)")
     p.add_argument("-o", "--output", metavar="OUT", help="write here instead of standard output")
     p.add_argument("--stats", metavar="FILE", help="transition counts / fall rates (JSON, docs/agents.md)")
+    add_allow_path(p)
     p.set_defaults(func=cmd_render)
 
     p = gsub.add_parser("route", help="the shortest legal skill sequence, printed as A -> B -> C")
@@ -161,6 +182,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("current", metavar="FROM")
     p.add_argument("wanted", metavar="TO")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    add_allow_path(p)
     p.set_defaults(func=cmd_route)
 
     p = sub.add_parser("decouple", help="decouple a fast twin from a skill (the paper's WalkFront_F)")
@@ -172,4 +194,5 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the new skill's parameter file (default: <name>.toml next to OUT, or to AGENT)")
     p.add_argument("--force", action="store_true", help="overwrite existing files")
     p.add_argument("--format", choices=("text", "json"), default="text", help="diagnostics format")
+    add_allow_path(p)
     p.set_defaults(func=cmd_decouple)

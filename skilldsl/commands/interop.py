@@ -11,12 +11,12 @@ Exit codes: 0 done (warnings allowed), 1 the input has errors (nothing written),
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Severity, render_all
+from ..files import OutputRefused, check_outputs, write_all
+from .lang import report_warnings, unreadable
 
 
 def _fail(msg: str) -> int:
@@ -37,18 +37,24 @@ def _summary(diags: list[Diagnostic]) -> str:
     return f"{e} error(s), {w} warning(s)"
 
 
-def _write(path: str | Path, text: str) -> None:
-    """Atomic: a reader (or a Ctrl-C) never sees half a file."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.")
+def _write(files: list[tuple[str | Path, str]], inputs) -> int | None:
+    """Write every file atomically, or none (an exit code on failure): never onto an input."""
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        write_all(files, inputs)
+    except OutputRefused as exc:
+        return _fail(f"{exc}; nothing written")
+    except OSError as exc:
+        return _fail(f"cannot write {exc.filename or ''}: {exc.strerror}; nothing written")
+    return None
+
+
+def _refused(outputs, inputs) -> int | None:
+    """Exit 2 before any work where an output is one of the inputs (or a folder)."""
+    try:
+        check_outputs([o for o in outputs if o], inputs)
+    except OutputRefused as exc:
+        return _fail(f"{exc}; nothing written")
+    return None
 
 
 def _same_ir(a_skills: dict, b_skills: dict, values=None, scales: bool = True) -> str | None:
@@ -85,6 +91,12 @@ def cmd_import(args) -> int:
         return _fail("import one kind at a time: .skl files or FC Portugal .xml behaviours")
     if len(skl) > 1:
         return _fail("import one .skl file at a time (its REFLECTSKILLs name skills of the same file)")
+    inputs = [*paths, *(args.params or ())]
+    if xml:
+        from ..interop.fcp import xml_files
+        inputs += xml_files(xml)
+    if (rc := _refused([args.output], inputs)) is not None:
+        return rc
     if skl:
         from ..interop.skl import skl_to_skill
         res = skl_to_skill(skl[0], args.params or (), args.type)
@@ -103,7 +115,7 @@ def cmd_import(args) -> int:
     _report(res.diagnostics)
     if not res.ok:
         print(f"import: {_summary(res.diagnostics)}; nothing written", file=sys.stderr)
-        return 1
+        return 2 if unreadable(res.diagnostics) else 1
     # self-check: our language reads back to the same skills
     back = load_text(res.text, str(args.output or "<imported>"))
     if not back.ok:
@@ -116,10 +128,8 @@ def cmd_import(args) -> int:
             print(f"import: internal error: the written skill file differs from the source ({diff})", file=sys.stderr)
             return 1
     if args.output:
-        try:
-            _write(args.output, res.text)
-        except OSError as exc:
-            return _fail(f"cannot write {args.output}: {exc.strerror}")
+        if (rc := _write([(args.output, res.text)], inputs)) is not None:
+            return rc
         print(f"wrote {args.output}: {len(back.skills)} skill(s) ({_summary(res.diagnostics)})", file=sys.stderr)
     else:
         sys.stdout.write(res.text)
@@ -133,11 +143,15 @@ def cmd_export(args) -> int:
     src = Path(args.file)
     if not src.exists():
         return _fail(f"{src}: no such file")
+    inputs = [src, *(args.params or ())]
+    if args.to == "skl" and (rc := _refused([args.output, args.params_out], inputs)) is not None:
+        return rc
     mod = load_file(src, args.params or ())
     if not mod.ok:
         _report(mod.diagnostics)
         print(f"export: {src}: {len(mod.errors)} error(s); nothing written", file=sys.stderr)
-        return 1
+        return 2 if unreadable(mod.diagnostics) else 1
+    report_warnings(mod.diagnostics)
     if args.skill:
         missing = [s for s in args.skill if s not in mod.skills]
         if missing:
@@ -161,15 +175,13 @@ def _export_skl(args, mod) -> int:
     if params_out is None and args.output and out.values:
         params_out = str(Path(args.output).with_suffix("")) + "_params.txt"
     header = f"parameters of {Path(mod.path).name}, exported by skilldsl (UT Austin Villa: name<TAB>value)"
-    try:
-        if args.output:
-            _write(args.output, out.text)
-        else:
-            sys.stdout.write(out.text)
-        if params_out:
-            _write(params_out, format_ut(out.values, header))
-    except OSError as exc:
-        return _fail(f"cannot write: {exc.strerror} ({exc.filename})")
+    inputs = [mod.path, *(args.params or ())]
+    files = ([(args.output, out.text)] if args.output else []) + (
+        [(params_out, format_ut(out.values, header))] if params_out else [])
+    if (rc := _write(files, inputs)) is not None:      # both files, or neither
+        return rc
+    if not args.output:
+        sys.stdout.write(out.text)
     where = args.output or "stdout"
     print(f"wrote {where}" + (f" and {params_out} ({len(out.values)} parameter(s))" if params_out else "")
           + f": {len(mod.skills)} skill(s), {_summary(out.diagnostics)}", file=sys.stderr)
@@ -189,11 +201,9 @@ def _export_fcp(args, mod) -> int:
         return _fail(f"{out_dir} is not a folder")
     out = export_fcp(mod, args.skill)
     _report(out.diagnostics)
-    try:
-        for name, text in out.files.items():
-            _write(out_dir / name, text)
-    except OSError as exc:
-        return _fail(f"cannot write: {exc.strerror} ({exc.filename})")
+    if (rc := _write([(out_dir / name, text) for name, text in out.files.items()],
+                     [mod.path, *(args.params or ())])) is not None:
+        return rc
     print(f"wrote {len(out.files)} behaviour(s) to {out_dir}/ ({_summary(out.diagnostics)})", file=sys.stderr)
     return 0
 

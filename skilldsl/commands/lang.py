@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Severity, render_all
-from ..lang import Module, expand, load_file
+from ..files import BOM, OutputRefused, atomic_write
+from ..lang import Module, expand, load_file, load_text
 from ..lang.fmt import format_text
 from ..lang.paramfile import write_params_toml, write_params_ut
 
@@ -30,6 +31,14 @@ def _fail_io(msg: str) -> int:
     return 2
 
 
+# "cannot read" diagnostics of the readers: the file is missing, unreadable or not UTF-8 (exit 2)
+UNREADABLE = frozenset({"E000", "P000", "X000", "X200", "G002"})
+
+
+def unreadable(diags) -> bool:
+    return any(d.code in UNREADABLE for d in diags)
+
+
 def lint_skill_file(path: str, params=()) -> list[Diagnostic]:
     return load_file(path, params).diagnostics
 
@@ -46,7 +55,7 @@ def _linter(suffix: str):
         return None
 
 
-def lint_paths(paths, params=()) -> tuple[list[Diagnostic], int, list[str]]:
+def lint_paths(paths, params=(), allow=()) -> tuple[list[Diagnostic], int, list[str]]:
     """All diagnostics for files and folders; returns (diagnostics, files checked, problems)."""
     diags: list[Diagnostic] = []
     problems: list[str] = []
@@ -60,13 +69,18 @@ def lint_paths(paths, params=()) -> tuple[list[Diagnostic], int, list[str]]:
         if fn is None:
             problems.append(f"{f}: not a file skilldsl can lint (suffixes: {', '.join(LINTERS)})")
             continue
-        diags.extend(fn(str(f), params) if f.suffix in (".skill", ".skl") else fn(str(f)))
+        if f.suffix in (".skill", ".skl"):
+            diags.extend(fn(str(f), params))
+        elif f.suffix == ".agent" and allow:
+            diags.extend(fn(str(f), allow=allow))
+        else:
+            diags.extend(fn(str(f)))
         checked += 1
     return diags, checked, problems
 
 
 def cmd_lint(args) -> int:
-    diags, checked, problems = lint_paths(args.paths, args.params or ())
+    diags, checked, problems = lint_paths(args.paths, args.params or (), args.allow_path or ())
     for p in problems:
         print(f"skilldsl: {p}", file=sys.stderr)
     errors = sum(d.severity is Severity.ERROR for d in diags)
@@ -78,7 +92,7 @@ def cmd_lint(args) -> int:
             print(render_all(diags, color=_color(sys.stdout)))
             print()
         print(f"{checked} file(s) checked: {errors} error(s), {warnings} warning(s)")
-    if problems and not checked:
+    if (problems and not checked) or unreadable(diags):
         return 2
     if errors or (args.werror and warnings):
         return 1
@@ -93,8 +107,28 @@ def _load_one(args) -> tuple[Module | None, int]:
     if not mod.ok:
         print(render_all(mod.diagnostics, color=_color(sys.stderr)), file=sys.stderr)
         print(f"{p}: {len(mod.errors)} error(s); nothing compiled", file=sys.stderr)
-        return None, 1
+        return None, 2 if unreadable(mod.diagnostics) else 1
     return mod, 0
+
+
+def report_warnings(diags) -> None:
+    """Warnings of a file that loaded (a parameter file for other skills, say): said, not fatal."""
+    warns = [d for d in diags if d.severity is Severity.WARNING]
+    if warns:
+        print(render_all(warns, color=_color(sys.stderr)), file=sys.stderr)
+        print(file=sys.stderr)
+
+
+def unused_param_warnings(mod: Module, skills, params) -> list[Diagnostic]:
+    """P020 for parameter-file names that the chosen skills do not use (but other skills of the
+    file do: load_file has warned of the names no skill uses)."""
+    from ..lang.paramfile import read_many, unknown_names
+    if not params:
+        return []
+    values, _ = read_many(params)
+    used = {n for s in skills for n in s.params.names}
+    values = {k: v for k, v in values.items() if k in mod.params and k not in used}
+    return unknown_names(values, used, str(params[-1])) if values else []
 
 
 def _skills(mod: Module, name: str | None):
@@ -114,6 +148,8 @@ def _load_skills(args):
     if mod is None:
         return None, None, rc
     skills, rc = _skills(mod, args.skill)
+    if skills is not None:
+        report_warnings(mod.diagnostics + unused_param_warnings(mod, skills, args.params or ()))
     return mod, skills, rc
 
 
@@ -125,11 +161,14 @@ def cmd_params(args) -> int:
     if args.write:
         values = dict(zip(space.names, space.defaults))
         header = f"parameters of {', '.join(s.name for s in skills)} from {mod.path}"
+        inputs = [args.file, *(args.params or ())]
         try:
             if args.write.endswith(".toml"):
-                write_params_toml(args.write, values, header)
+                write_params_toml(args.write, values, header, inputs)
             else:
-                write_params_ut(args.write, values, header)
+                write_params_ut(args.write, values, header, inputs)
+        except OutputRefused as exc:
+            return _fail_io(f"{exc}; nothing written")
         except OSError as exc:
             return _fail_io(f"cannot write {args.write}: {exc.strerror}")
         print(f"wrote {len(space)} parameter(s) to {args.write}", file=sys.stderr)
@@ -171,23 +210,68 @@ def cmd_fmt(args) -> int:
     rc = 0
     for f in expand(args.files, (".skill",)):
         try:
-            text = f.read_text(encoding="utf-8")
+            raw = f.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
-            print(f"skilldsl: cannot read {f}: {getattr(exc, 'strerror', exc)}", file=sys.stderr)
+            why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+            print(f"skilldsl: cannot read {f}: {why}", file=sys.stderr)
             rc = 2
             continue
+        text = raw[1:] if raw.startswith(BOM) else raw     # the canonical form has no byte-order mark
         out = format_text(text, str(f))
-        if out == text:
+        if out == raw:
+            continue
+        why = fmt_changes_meaning(text, out, str(f))
+        if why:
+            print(f"skilldsl: {f}: not written: formatting would {why} (a bug in fmt; please report it)",
+                  file=sys.stderr)
+            rc = max(rc, 1)
             continue
         changed += 1
         if args.check:
             print(f"would reformat {f}")
         else:
-            f.write_text(out, encoding="utf-8")
+            try:
+                atomic_write(f, out)
+            except OSError as exc:
+                print(f"skilldsl: cannot write {f}: {exc.strerror}", file=sys.stderr)
+                rc = 2
+                continue
             print(f"reformatted {f}")
     if rc:
         return rc
     return 1 if (args.check and changed) else 0
+
+
+def fmt_changes_meaning(before: str, after: str, file: str = "<text>") -> str | None:
+    """None where `after` (fmt's output) reads back as `before` does: the same errors (by code),
+    and for a file without errors the same parameters and the same compiled skills."""
+    from collections import Counter
+    a, b = load_text(before, file), load_text(after, file)
+    ea = Counter(d.code for d in a.diagnostics if d.is_error)
+    eb = Counter(d.code for d in b.diagnostics if d.is_error)
+    if ea != eb:
+        new = sorted((eb - ea).elements()) or sorted((ea - eb).elements())
+        return f"change the file's errors ({', '.join(new[:5])})"
+    if ea:
+        return None
+    if a.params.to_list() != b.params.to_list():
+        return "change the parameters"
+    if list(a.skills) != list(b.skills):
+        return "change the skills"
+    for name, tpl in a.skills.items():
+        try:
+            same = tpl.compile().to_json() == b.skills[name].compile().to_json()
+        except Exception:  # noqa: BLE001 - a skill that does not compile either way is compared by errors
+            same = True
+        if not same:
+            return f"change skill {name}'s keyframes"
+    return None
+
+
+def add_allow_path(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--allow-path", action="append", metavar="DIR",
+                   help="let agent files' USE and WITH read DIR too (default: the agent's folder and the "
+                        "library only); repeatable")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -196,6 +280,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--params", action="append", metavar="P", help="parameter file (TOML or UT tab form); repeatable")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors")
     p.add_argument("--format", choices=("text", "json"), default="text")
+    add_allow_path(p)
     p.set_defaults(func=cmd_lint)
 
     p = sub.add_parser("params", help="the parameter table of a skill file")

@@ -20,9 +20,10 @@ from .parser import AgentFile, parse_agent_text
 from .routing import NoRoute, find_route, next_skill, route, route_table
 
 
-def lint_agent(path: str | Path, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG) -> list:
-    """Every diagnostic for an agent file (syntax, names, files, graph checks); never raises."""
-    return check(load_agent(path), max_jump=max_jump)
+def lint_agent(path: str | Path, *, max_jump: float | None = DEFAULT_MAX_JUMP_DEG, allow=()) -> list:
+    """Every diagnostic for an agent file (syntax, names, files, graph checks); never raises.
+    `allow`: folders besides the agent's own and the library that USE and WITH may read."""
+    return check(load_agent(path, allow=allow), max_jump=max_jump)
 
 
 def is_agent_file(path: str | Path) -> bool:

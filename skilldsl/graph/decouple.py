@@ -150,14 +150,17 @@ def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> l
 
 
 def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path | None = None,
-             params: str | Path | None = None, force: bool = False, write: bool = True) -> Decoupled:
+             params: str | Path | None = None, force: bool = False, write: bool = True,
+             allow=()) -> Decoupled:
     """Decouple `fast` from `skill` in the agent file: writes the parameter file (next to `out`,
-    or to `params`) and, when `out` is given, the new agent file. Returns what it did."""
-    from ..lang.paramfile import write_params_toml
+    or to `params`) and, when `out` is given, the new agent file (both, or neither; never onto
+    a file the agent reads, G184). Returns what it did."""
+    from ..files import OutputRefused, check_outputs, write_all
+    from ..lang.paramfile import format_toml
     from .load import load_agent
 
     src = Path(agent_path)
-    agent = load_agent(src)
+    agent = load_agent(src, allow=allow)
     dest_dir = Path(out).parent if out is not None else src.parent
     ppath = Path(params) if params is not None else dest_dir / params_file_name(fast)
     with_path = os.path.relpath(ppath, dest_dir).replace(os.sep, "/")
@@ -165,31 +168,28 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     if not res.ok or not write:
         return res
     targets = [ppath] + ([Path(out)] if out is not None else [])
+    inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
+        n.params_file for n in agent.nodes.values() if n.params_file is not None]
+    try:
+        check_outputs(targets, inputs)
+    except OutputRefused as exc:
+        res.diagnostics.append(error("G184", f"{exc}; nothing written"))
+        res.text = None
+        return res
     for t in targets:
-        if t.exists() and not force and not (out is not None and t.resolve() == src.resolve()):
+        if t.exists() and not force:
             res.diagnostics.append(error("G181", f"{t} exists; not overwriting it", None, "pass --force to replace it"))
             res.text = None
             return res
+    header = (f"{fast}: decoupled from {skill} of agent {agent.name} "
+              f"(a copy of its current values; optimise it on its own)")
     try:
-        write_params_toml(ppath, res.values,
-                          header=f"{fast}: decoupled from {skill} of agent {agent.name} "
-                                 f"(a copy of its current values; optimise it on its own)")
-        if out is not None:
-            _atomic_write(Path(out), res.text)
+        write_all([(ppath, format_toml(res.values, header))] + ([(out, res.text)] if out is not None else []),
+                  inputs, newline="")
+    except OutputRefused as exc:
+        res.diagnostics.append(error("G184", f"{exc}; nothing written"))
+        res.text = None
     except OSError as exc:
         res.diagnostics.append(error("G182", f"cannot write {exc.filename or ''}: {exc.strerror}"))
         res.text = None
     return res
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    import tempfile
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -4,36 +4,45 @@ for names), never raised. The graph checks proper live in checks.py."""
 
 from __future__ import annotations
 
-import glob as _glob
 import os
-from collections.abc import Mapping
+import re
+from collections.abc import Iterable, Mapping
 from functools import lru_cache
 from pathlib import Path
 
 from ..diagnostics import did_you_mean, error, warning
+from ..files import read_source
 from ..span import Span
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode
 from .parser import AgentDecl, Alias, EdgeStmt, Initial, Require, Use, parse_agent_text
 
 
-def load_agent(path: str | Path, *, skills: Mapping[str, object] | None = None) -> AgentGraph:
+MAX_GLOB_ENTRIES = 10_000     # files and folders one USE glob may visit
+SKILL_SUFFIXES = (".skill",)
+PARAM_SUFFIXES = (".toml", ".txt", ".params", ".param")
+
+
+def load_agent(path: str | Path, *, skills: Mapping[str, object] | None = None,
+               allow: Iterable[str | Path] = ()) -> AgentGraph:
     """Read and resolve an agent file. `skills` (name -> SkillTemplate or CompiledSkill) adds
-    skills as if USEd, for callers that have them in memory."""
+    skills as if USEd, for callers that have them in memory. USE and WITH paths must lie in the
+    agent's folder (or below it) or the library; `allow` names more folders they may read."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_source(p)
     except (OSError, UnicodeDecodeError) as exc:
         g = AgentGraph(name=p.stem, path=str(path), file=parse_agent_text("", str(path)))
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         g.diagnostics.append(error("G002", f"cannot read agent file {path}: {reason}"))
         return g
-    return load_agent_text(text, str(path), base_dir=p.parent, skills=skills)
+    return load_agent_text(text, str(path), base_dir=p.parent, skills=skills, allow=allow)
 
 
 def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | None = None,
-                    skills: Mapping[str, object] | None = None) -> AgentGraph:
+                    skills: Mapping[str, object] | None = None, allow: Iterable[str | Path] = ()) -> AgentGraph:
     af = parse_agent_text(text, path)
     base = Path(base_dir) if base_dir is not None else Path.cwd()
+    roots = _roots(base, allow)
     g = AgentGraph(name=Path(path).stem if not path.startswith("<") else "agent", path=path, file=af)
     diags = g.diagnostics
     diags.extend(af.diagnostics)
@@ -66,7 +75,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
     for st in af.statements:
         if isinstance(st, Use):
             for item in st.items:
-                found, item_diags = _use(item, base)
+                found, item_diags = _use(item, base, roots, af)
                 diags.extend(item_diags)
                 for ls in found:
                     prev = g.loaded.get(ls.name)
@@ -125,6 +134,20 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                 f"to give '{nm}' its own parameters write: SKILL {nm} WITH \"params.toml\"")
             continue
         aliases[nm] = st
+    in_cycle: set[str] = set()
+    for nm, st in aliases.items():     # SKILL A = B, SKILL B = A: no template at all
+        chain, cur = [nm], nm
+        while cur in aliases and aliases[cur].template is not None and aliases[cur].template.text != cur:
+            cur = aliases[cur].template.text
+            if cur in chain:
+                cycle = chain[chain.index(cur):]
+                if not in_cycle & set(cycle):
+                    first = min(cycle, key=lambda n: aliases[n].span.line)
+                    err("G108", f"alias cycle: {' -> '.join(cycle[cycle.index(first):] + cycle[:cycle.index(first)] + [first])}",
+                        aliases[first].template.span, "one alias of the cycle must name a loaded skill")
+                in_cycle.update(cycle)
+                break
+            chain.append(cur)
 
     def resolve_template(nm: str, seen=()) -> str | None:
         if nm in aliases and aliases[nm].template is not None and aliases[nm].template.text != nm:
@@ -173,7 +196,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
             continue
         if alias is not None and alias.params is not None:
             node.params_file = Path(os.path.normpath(base / alias.params))
-            values, pdiags = _read_params(node.params_file, alias.params_span, af)
+            values, pdiags = _read_params(node.params_file, alias.params_span, af, roots)
             diags.extend(pdiags)
             node.params = values
             tmpl = node.loaded.template
@@ -203,11 +226,15 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                     g.edges[(a, b)] = Edge(a, b, st.anytime, t.span, st.span.line)
         elif isinstance(st, Require):
             g.rules.append(st)
-    if g.initial is None and g.nodes:
-        first = next(iter(af.statements), None)
-        diags.append(error("G104", "the agent has no INITIAL skill",
-                           Span(path, first.span.line if first else 1, 1), "add a line such as: INITIAL Stand",
-                           af.source_line(Span(path, first.span.line, 1)) if first else None))
+    first = next(iter(af.statements), None)
+    at = Span(path, first.span.line if first else 1, 1)
+    if not g.nodes and not g.loaded and not any(d.code == "G002" for d in diags):
+        diags.append(error("G109", "the agent has no skills", at,
+                           "an agent is USE lines, an INITIAL skill and its transitions (docs/agents.md)",
+                           af.source_line(at) if first else None))
+    if g.initial is None:
+        diags.append(error("G104", "the agent has no INITIAL skill", at, "add a line such as: INITIAL Stand",
+                           af.source_line(at) if first else None))
     return g
 
 
@@ -273,8 +300,81 @@ def library_skills() -> dict[str, str]:
     return {n: f for n, (f, _) in _library_index(str(library_path("skills"))).items()}
 
 
-def _use(item, base: Path):
+def _roots(base: Path, allow: Iterable[str | Path]) -> tuple[str, ...]:
+    from ..resources import library_path
+    return tuple(os.path.realpath(r) for r in (base, library_path(), *allow))
+
+
+def _inside(path: str | Path, roots: Iterable[str]) -> bool:
+    """True where `path`, links resolved, lies in one of the folders `roots` (or below)."""
+    real = os.path.realpath(path)
+    return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in roots)
+
+
+class _GlobTooLarge(Exception):
+    pass
+
+
+_MAGIC = re.compile(r"[*?\[]")
+
+
+def _component_regex(part: str) -> str:
+    out, i = "", 0
+    while i < len(part):
+        c = part[i]
+        if c == "*":
+            out += "[^/]*"
+        elif c == "?":
+            out += "[^/]"
+        elif c == "[" and (j := part.find("]", i + 2 if part[i + 1:i + 2] in ("!", "]") else i + 1)) > 0:
+            body = part[i + 1:j]
+            body = "^" + body[1:] if body.startswith("!") else body
+            out += "[" + body.replace("\\", "\\\\") + "]"
+            i = j
+        else:
+            out += re.escape(c)
+        i += 1
+    return out
+
+
+def bounded_glob(pattern: str, limit: int | None = None) -> list[Path]:
+    """glob.glob(pattern, recursive=True) without following symlinked folders (no loops, no
+    walks out of the tree through a link) and visiting at most `limit` entries (_GlobTooLarge)."""
+    limit = MAX_GLOB_ENTRIES if limit is None else limit
+    parts = Path(pattern).parts
+    fixed = 0
+    while fixed < len(parts) and not _MAGIC.search(parts[fixed]):
+        fixed += 1
+    if fixed == len(parts):
+        return [Path(pattern)] if os.path.lexists(pattern) else []
+    top = os.path.join(*parts[:fixed]) if fixed else "."
+    rest = parts[fixed:]
+    rx = ""
+    for i, part in enumerate(rest):
+        last = i == len(rest) - 1
+        if part == "**":
+            rx += ".*" if last else "(?:[^/]+/)*"
+        else:
+            rx += _component_regex(part) + ("" if last else "/")
+    match = re.compile(rx + r"\Z", re.S).match
+    hidden = any(part.startswith(".") for part in rest)     # as glob: '*' does not match '.name'
+    found, seen = [], 0
+    for d, dirs, files in os.walk(top, followlinks=False):
+        seen += len(dirs) + len(files)
+        if seen > limit:
+            raise _GlobTooLarge(top)
+        dirs[:] = sorted(x for x in dirs if hidden or not x.startswith("."))
+        rel = os.path.relpath(d, top).replace(os.sep, "/")
+        rel = "" if rel == "." else rel + "/"
+        for name in sorted(files):
+            if (hidden or not name.startswith(".")) and match(rel + name):
+                found.append(Path(d, name))
+    return found
+
+
+def _use(item, base: Path, roots=None, af=None):
     from dataclasses import replace
+    roots = roots if roots is not None else _roots(base, ())
     diags = []
     if item.kind == "name":
         from ..resources import library_path
@@ -286,9 +386,33 @@ def _use(item, base: Path):
                                "the skill library (library/skills/) is empty"))]
         f, ls = index[item.value]
         return [replace(ls, use_span=item.span)], []
+    src = af.source_line(item.span) if af is not None else None
     pattern = os.path.normpath(base / item.value)
-    files = sorted(Path(p) for p in _glob.glob(pattern, recursive=True))
-    files = [f for f in files if f.is_file()]
+    top = Path(pattern).parts
+    fixed = next((i for i, part in enumerate(top) if _MAGIC.search(part)), len(top))
+    if not _inside(os.path.join(*top[:fixed]) if fixed else ".", roots) and not (
+            fixed == len(top) and _inside(pattern, roots)):
+        return [], [error("G005", f"USE \"{item.value}\" leaves the agent's folder", item.span,
+                          "USE and WITH paths stay in the agent's folder (or below it) and the library; "
+                          "pass --allow-path DIR to read another folder", src)]
+    try:
+        matched = bounded_glob(pattern)
+    except _GlobTooLarge:
+        return [], [error("G007", f"USE \"{item.value}\" visits more than {MAX_GLOB_ENTRIES} files and folders",
+                          item.span, "name a smaller folder", src)]
+    files = []
+    for f in matched:
+        if not _inside(f, roots):
+            diags.append(error("G005", f"USE \"{item.value}\": {f} links out of the agent's folder", item.span,
+                               "pass --allow-path DIR to read another folder", src))
+        elif f.is_file() and f.suffix not in SKILL_SUFFIXES:
+            diags.append(error("G006", f"USE \"{item.value}\": {f.name} is not a skill file (.skill)", item.span,
+                               "USE loads .skill files (globs such as \"skills/*.skill\") and library skills by name",
+                               src))
+        elif f.is_file():
+            files.append(f)
+    if diags:
+        return [], diags[:5]
     if not files:
         return [], [error("G003", f"USE \"{item.value}\" matches no files (looked in {base})", item.span,
                           "paths are relative to the agent file")]
@@ -302,7 +426,15 @@ def _use(item, base: Path):
     return found, diags
 
 
-def _read_params(path: Path, span: Span | None, af):
+def _read_params(path: Path, span: Span | None, af, roots=None):
+    value = str(path)
+    if roots is not None and not _inside(path, roots):
+        return {}, [error("G005", f"WITH \"{value}\" leaves the agent's folder", span,
+                          "USE and WITH paths stay in the agent's folder (or below it) and the library; "
+                          "pass --allow-path DIR to read another folder", af.source_line(span))]
+    if path.suffix.lower() not in PARAM_SUFFIXES:
+        return {}, [error("G006", f"WITH \"{path.name}\" is not a parameter file ({', '.join(PARAM_SUFFIXES)})",
+                          span, "WITH names a TOML or UT tab-form parameter file", af.source_line(span))]
     if not path.is_file():
         return {}, [error("G004", f"parameter file {path} does not exist", span,
                           "paths are relative to the agent file", af.source_line(span))]

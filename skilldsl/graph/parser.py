@@ -9,7 +9,7 @@ list what went wrong.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 from ..diagnostics import Diagnostic, error
 from ..span import Span
@@ -86,9 +86,9 @@ class AgentFile:
     statements: list = field(default_factory=list)
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
-    @property
+    @cached_property
     def lines(self) -> list[str]:
-        return self.text.splitlines()
+        return self.text.splitlines()      # once: a diagnostic per line must not split the text again
 
     def source_line(self, span: Span | None) -> str | None:
         if span is None:

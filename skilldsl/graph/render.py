@@ -59,6 +59,9 @@ def load_stats(path: str | Path, agent: AgentGraph | None = None) -> tuple[dict,
     except json.JSONDecodeError as exc:
         from ..span import Span
         return {}, [error("G170", f"stats file {p} is not JSON: {exc.msg}", Span(str(p), exc.lineno, exc.colno))]
+    except RecursionError:
+        return {}, [error("G170", f"stats file {p} is nested too deeply", None,
+                          "see docs/agents.md, 'Numbers on edges'")]
     rows = raw.get("transitions") if isinstance(raw, dict) else None
     if not isinstance(rows, list):
         return {}, [error("G170", f"stats file {p}: expected an object with a \"transitions\" list",

@@ -34,6 +34,11 @@ def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] 
     if current == wanted:
         return [current], []
     path = _bfs(agent, current, wanted)
+    broken = [n for n in path or () if agent.nodes[n].loaded is None]
+    if broken:    # an unknown skill, or an alias of a cycle: nothing to run (graph check says why)
+        node = agent.nodes[broken[0]]
+        return None, [error("G101", f"skill '{broken[0]}' on the route has no loaded template", node.span,
+                            "run 'skilldsl graph check' on the agent", agent.file.source_line(node.span))]
     if path is None:
         node = agent.nodes[wanted]
         reach = _reachable(agent, current)

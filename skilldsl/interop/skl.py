@@ -36,12 +36,13 @@ from lark import Lark, Token, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
+from ..files import read_source
 from ..lang import Module
 from ..lang import ast
 from ..lang.checker import check, walk_vars
 from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..lang.fmt import format_item, format_text
-from ..lang.parser import ExprBuilder, readable_terminal
+from ..lang.parser import ExprBuilder, depth_error, readable_terminal, too_deep
 from ..lang.paramfile import read_many
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
@@ -441,7 +442,11 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
         start = tx.line(line).find(ANNOTATION, col - 1) + len(ANNOTATION) + 1
         raw = " " * start + body      # parsed where it stands, so that spans point into the .skl
         try:
-            item = _LineBuild(file, line).transform(_line_lark().parse(raw))
+            parsed = _line_lark().parse(raw)
+            if too_deep(parsed):
+                diags.append(depth_error("E005", file, line, tx.line(line), col))
+                return
+            item = _LineBuild(file, line).transform(parsed)
         except UnexpectedInput as exc:
             d = _line_error(exc, file, line, raw)
             diags.append(error("X020", f"in a {ANNOTATION} comment: {d.message}", d.span, d.hint, tx.line(line)))
@@ -503,7 +508,13 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
         chunk: _Chunk = obj
         raw = text[chunk.start:chunk.end]
         try:
-            kind, payload, span = _Build(tx, chunk.start, raw, diags).transform(lark.parse(raw))
+            parsed = lark.parse(raw)
+            if too_deep(parsed):
+                line, col = tx.pos(chunk.start)
+                diags.append(depth_error("E005", file, line, tx.line(line), col))
+                last_line = tx.pos(chunk.end)[0]
+                continue
+            kind, payload, span = _Build(tx, chunk.start, raw, diags).transform(parsed)
         except UnexpectedInput as exc:
             diags.append(_syntax_error(exc, tx, chunk.start, raw))
             last_line = tx.pos(chunk.end)[0]
@@ -662,7 +673,7 @@ def load_skl(path: str | Path, params: Iterable[str | Path] = (), robot_type: in
 def _load(path, params, robot_type, report_unused: bool = False):
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_source(p)
     except (OSError, UnicodeDecodeError) as exc:
         why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
         return Module(str(p), None, diagnostics=[error("X000", f"cannot read {p}: {why}", Span(str(p), 1, 1))]), None

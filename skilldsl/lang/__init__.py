@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Severity, error, has_errors
+from ..files import read_source
 from ..params import ParamSpace
 from ..robot import RobotProfile
 from ..skill import SkillTemplate
@@ -63,7 +64,7 @@ def load_file(path: str | Path, params: Iterable[str | Path] = (), robot: RobotP
     """Parse and check one skill file (`.skill`); `params` are parameter files applied in order."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_source(p)
     except (OSError, UnicodeDecodeError) as exc:
         why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
         return Module(str(p), None, diagnostics=[error("E000", f"cannot read {p}: {why}", Span(str(p), 1, 1))])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from .expr import Expr
 from .span import Span
@@ -77,6 +78,10 @@ class SkillFile:
     skills: list[SkillDecl] = field(default_factory=list)
     lines: list[Line] = field(default_factory=list)
 
+    @cached_property
+    def _lines(self) -> list[str]:
+        return self.text.splitlines()      # once: a diagnostic per line must not split the text again
+
     def source_line(self, n: int) -> str:
-        lines = self.text.splitlines()
+        lines = self._lines
         return lines[n - 1] if 0 < n <= len(lines) else ""

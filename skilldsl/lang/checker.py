@@ -5,6 +5,7 @@ Every finding is a Diagnostic value; nothing is raised. Codes are listed in docs
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
@@ -17,6 +18,8 @@ from .expr import BinOp, EvalError, Expr, Neg, Num, Var
 from .span import Span
 
 UNITS = ("deg", "s", "m", "")
+WAIT_LONG_S = 10.0     # a keyframe wait longer than this is a warning (W144)
+WAIT_MAX_S = 60.0      # ... longer than this an error (E143): no trial waits for ever
 CONVENTIONS = ("standard", "ut")
 
 
@@ -117,6 +120,17 @@ def interval(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float,
     return (lo, hi)
 
 
+def _strict(e: Expr | None) -> float | None:
+    """The value of a constant expression (None if it has parameters); raises EvalError for a
+    division by zero or a result too large for a float."""
+    if e is None or e.params():
+        return None
+    v = e.eval({})
+    if not math.isfinite(v):
+        raise EvalError("the value is too large (not a finite number)", e.span)
+    return v
+
+
 def _const(e: Expr | None) -> float | None:
     if e is None or e.params():
         return None
@@ -178,12 +192,20 @@ class _Checker:
 
     def _check_param_values(self, d: ast.ParamDecl):
         name = d.name.text
-        try:
-            default = _const(d.default)
-            lo, hi = (_const(d.range[0]), _const(d.range[1])) if d.range else (None, None)
-            sigma = _const(d.sigma)
-        except EvalError as exc:
-            self.err("E160", str(exc), exc.span or d.span)
+        bad = False
+
+        def value(what: str, e: Expr | None) -> float | None:
+            nonlocal bad
+            try:
+                return _strict(e)
+            except EvalError as exc:
+                self.err("E160", f"{exc} in the {what} of ${name}", exc.span or d.span)
+                bad = True
+                return None
+        default = value("default", d.default)
+        lo, hi = (value("RANGE", d.range[0]), value("RANGE", d.range[1])) if d.range else (None, None)
+        sigma = value("SIGMA", d.sigma)
+        if bad:
             return
         if d.range and lo is not None and hi is not None:
             if lo >= hi:
@@ -256,6 +278,12 @@ class _Checker:
                     if w is not None and w <= 0:
                         self.err("E140", f"wait must be positive, got {w:g}", st.value.span,
                                  "a keyframe lasts wait seconds; use a small positive number such as 0.02")
+                    elif w is not None:
+                        self._check_wait_length(w, st.value.span)
+                    elif (r := interval(st.value, ranges)) is not None and r[1] > WAIT_MAX_S:
+                        self.warn("W144", f"over the parameters' RANGE this wait reaches {r[1]:g} s, more "
+                                          f"than the {WAIT_MAX_S:g} s a keyframe may last", st.value.span,
+                                  "narrow the RANGE")
                     continue
                 seen: set[str] = set()
                 for jname, value in st.pairs:
@@ -287,6 +315,14 @@ class _Checker:
         self._check_defaults(tpl)
         return tpl
 
+    def _check_wait_length(self, w: float, span: Span | None, where: str = ""):
+        if not math.isfinite(w) or w > WAIT_MAX_S:
+            self.err("E143", f"wait{where} is {w:g} s: a keyframe lasts at most {WAIT_MAX_S:g} s", span,
+                     "a keyframe's wait is seconds; split a long pause into a LOOP skill")
+        elif w > WAIT_LONG_S:
+            self.warn("W144", f"wait{where} is {w:g} s, a long keyframe (more than {WAIT_LONG_S:g} s)", span,
+                      "keyframe waits are usually fractions of a second")
+
     def _use(self, e: Expr, scope, usage, unit: str, joint: str | None):
         for v in walk_vars(e):
             self.used.add(v.name)
@@ -303,8 +339,8 @@ class _Checker:
         j = self.robot.joint(joint)
         if kind == "scale":
             c = _const(value)
-            if c is not None and c <= 0:
-                self.err("E180", f"setScale factor must be positive, got {c:g}", value.span)
+            if c is not None and (c <= 0 or not math.isfinite(c)):
+                self.err("E180", f"setScale factor must be positive and finite, got {c:g}", value.span)
             return
         if kind != "set":
             return
@@ -388,6 +424,8 @@ class _Checker:
             if kt.wait is not None and not kt.wait.is_literal and k.wait <= 0:
                 self.err("E140", f"wait is {k.wait:g} s at the parameters' defaults; it must be positive",
                          kt.wait.span)
+            elif kt.wait is not None and not kt.wait.is_literal:
+                self._check_wait_length(k.wait, kt.wait.span, " at the parameters' defaults")
 
     # -- the file ------------------------------------------------------------------------------
     def run(self) -> CheckResult:

@@ -14,13 +14,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from . import ast
-from .expr import BinOp, Expr, Neg
+from .expr import BinOp, Expr, Neg, Num
 from .parser import parse_text
 
 
 def _value(e: Expr) -> str:
     s = str(e)
     return f"({s})" if isinstance(e, (BinOp, Neg)) and not (isinstance(e, Neg) and s.lstrip("-").replace(".", "").isdigit()) else s
+
+
+def _bound(e: Expr, hi: bool) -> str:
+    """A RANGE bound as the grammar reads it: a signed number, else in parentheses (and a
+    negative upper bound too: RANGE -120 (-60) cannot read as one value -120 - 60)."""
+    s = str(e)
+    if isinstance(e, Num) and not (hi and s.startswith("-")):
+        return s
+    return f"({s})"
 
 
 def format_item(item) -> str:
@@ -32,8 +41,7 @@ def format_item(item) -> str:
     if kind == "param":
         s = f"PARAM ${node.name.text} = {node.default}"
         if node.range:
-            hi = str(node.range[1])   # RANGE -120 (-60): not read as one value -120 - 60
-            s += f" RANGE {node.range[0]} {f'({hi})' if hi.startswith('-') or isinstance(node.range[1], BinOp) else hi}"
+            s += f" RANGE {_bound(node.range[0], False)} {_bound(node.range[1], True)}"
         if node.sigma is not None:
             s += f" SIGMA {node.sigma}"
         if node.unit is not None:

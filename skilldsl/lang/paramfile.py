@@ -15,6 +15,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, did_you_mean, error, warning
+from ..files import atomic_write, read_source
 from .span import Span
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -31,6 +32,7 @@ def _is_toml(path: Path, text: str) -> bool:
 
 def parse_ut(text: str, file: str = "<params>") -> tuple[dict[str, float], list[Diagnostic]]:
     values: dict[str, float] = {}
+    first_line: dict[str, int] = {}
     diags: list[Diagnostic] = []
     lines = text.splitlines()
     in_block = False
@@ -72,6 +74,11 @@ def parse_ut(text: str, file: str = "<params>") -> tuple[dict[str, float], list[
             diags.append(error("P003", f"the value of {name} is not a number: '{value}'",
                                Span(file, n, vcol, n, vcol + len(value)), None, raw))
             continue
+        if name in first_line:
+            diags.append(warning("P005", f"{name} is given twice (first on line {first_line[name]}): the last "
+                                         "value counts", Span(file, n, col, n, col + len(fields[0])),
+                                 "give each parameter once", raw))
+        first_line.setdefault(name, n)
         values[name] = float(value)
     if in_block:
         diags.append(error("P004", "a /* comment is never closed", Span(file, len(lines), 1)))
@@ -81,6 +88,8 @@ def parse_ut(text: str, file: str = "<params>") -> tuple[dict[str, float], list[
 def parse_toml(text: str, file: str = "<params>") -> tuple[dict[str, float], list[Diagnostic]]:
     try:
         data = tomllib.loads(text)
+    except RecursionError:
+        return {}, [error("P010", "not valid TOML: nested too deeply", Span(file, 1, 1))]
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"line (\d+), column (\d+)", str(exc))
         span = Span(file, int(m.group(1)), int(m.group(2))) if m else Span(file, 1, 1)
@@ -109,7 +118,7 @@ def read_params(path: str | Path) -> tuple[dict[str, float], list[Diagnostic]]:
     """Values from one parameter file (TOML or UT tab form), and what was wrong with it."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_source(p)
     except (OSError, UnicodeDecodeError) as exc:
         return {}, [error("P000", f"cannot read parameter file {p}: {exc.strerror if isinstance(exc, OSError) else exc}",
                           Span(str(p), 1, 1))]
@@ -148,20 +157,10 @@ def format_ut(values: Mapping[str, float], header: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def _atomic_write(path: str | Path, text: str) -> None:
-    import os
-    import tempfile
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, p)
+def write_params_toml(path: str | Path, values: Mapping[str, float], header: str = "", inputs=()) -> None:
+    """Atomic; refuses (OutputRefused) a path that is one of `inputs`."""
+    atomic_write(path, format_toml(values, header), inputs)
 
 
-def write_params_toml(path: str | Path, values: Mapping[str, float], header: str = "") -> None:
-    _atomic_write(path, format_toml(values, header))
-
-
-def write_params_ut(path: str | Path, values: Mapping[str, float], header: str = "") -> None:
-    _atomic_write(path, format_ut(values, header))
+def write_params_ut(path: str | Path, values: Mapping[str, float], header: str = "", inputs=()) -> None:
+    atomic_write(path, format_ut(values, header), inputs)

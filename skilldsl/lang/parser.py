@@ -48,6 +48,28 @@ def readable_terminal(term: str, lark: Lark | None = None, names: dict[str, str]
 
 
 
+MAX_DEPTH = 100    # levels of nesting in one line's parse tree (an expression): deeper is E005
+
+
+def too_deep(tree, limit: int = MAX_DEPTH) -> bool:
+    """True where a parse tree nests deeper than `limit` (measured without recursion), so that
+    building, checking and evaluating its expression cannot exhaust Python's stack."""
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > limit:
+            return True
+        for c in getattr(node, "children", ()):
+            if hasattr(c, "children"):
+                stack.append((c, depth + 1))
+    return False
+
+
+def depth_error(code: str, file: str, lineno: int, text: str, col: int = 1) -> Diagnostic:
+    return error(code, f"expression too deep: more than {MAX_DEPTH} levels of nesting", Span(file, lineno, col),
+                 "split it with parameters, or write the value out", text)
+
+
 class ExprBuilder(Transformer):
     """Expression trees from parse trees; subclasses give `_span(token_or_meta)`."""
 
@@ -226,6 +248,11 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
         if code.strip():
             try:
                 parsed = lark.parse(raw)
+                if too_deep(parsed):
+                    col = len(raw) - len(raw.lstrip()) + 1
+                    diags.append(depth_error("E005", file, lineno, raw, col))
+                    tree.lines.append(ast.Line(lineno, ("error", raw.rstrip()), None))
+                    continue
                 item = _Build(file, lineno).transform(parsed)
             except UnexpectedInput as exc:
                 diags.append(_syntax_error(exc, file, lineno, raw))

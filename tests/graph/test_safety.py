@@ -1,0 +1,217 @@
+"""Issue 12, agent files: USE/WITH confined to the agent's folder and the library, bounded globs,
+no echo of files that are not skilldsl sources, no silent pass of empty or cyclic agents, and
+writers that never destroy their inputs."""
+
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+from skilldsl.cli import main
+from skilldsl.graph import check, load_agent
+
+FIXTURES = Path(__file__).parent / "fixtures"
+SECRET = "root:x:0:0:SECRET-LINE"
+
+
+def run(*args):
+    return main([str(a) for a in args])
+
+
+def codes(diags):
+    return [d.code for d in diags]
+
+
+@pytest.fixture
+def tree(tmp_path):
+    """tmp/agents/ holds the fixtures and a.agent's place; tmp/outside/ is another folder."""
+    agents = tmp_path / "agents"
+    agents.mkdir()
+    for f in FIXTURES.iterdir():
+        if f.is_file():
+            shutil.copy(f, agents / f.name)
+    out = tmp_path / "outside"
+    out.mkdir()
+    shutil.copy(FIXTURES / "skills.skill", out / "skills.skill")
+    (out / "secret.txt").write_text(SECRET + "\n")
+    (out / "p.toml").write_text("hip = 3\n")
+    return tmp_path
+
+
+def agent(tree, body: str, name="a.agent") -> Path:
+    p = tree / "agents" / name
+    p.write_text(body)
+    return p
+
+
+BASE = "AGENT T\nUSE {use}\nINITIAL Stand\nStand -> Stand\n"
+
+
+def _all_text(capsys):
+    out = capsys.readouterr()
+    return out.out + out.err
+
+
+# -- 5: confinement ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("use", ['"../outside/skills.skill"', '"../outside/*.skill"', '"../**/*.skill"',
+                                 '"/**/*.skill"'])
+def test_use_outside_the_agent_folder_is_refused(tree, use, capsys):
+    a = agent(tree, BASE.format(use=use))
+    diags = check(load_agent(a))
+    assert "G005" in codes(diags)
+    assert run("graph", "check", a) == 1
+
+
+def test_use_outside_is_allowed_with_an_explicit_option(tree, capsys):
+    a = agent(tree, BASE.format(use='"../outside/skills.skill"'))
+    assert "G005" not in codes(check(load_agent(a, allow=[tree / "outside"])))
+    assert run("graph", "check", "--allow-path", tree / "outside", a) in (0, 1)
+    assert "G005" not in _all_text(capsys)
+    assert run("lint", "--allow-path", tree / "outside", a) in (0, 1)
+    assert "G005" not in _all_text(capsys)
+
+
+def test_with_outside_the_agent_folder_is_refused_and_not_echoed(tree, capsys):
+    a = agent(tree, BASE.format(use='"skills.skill"') + f'SKILL Stand WITH "{tree / "outside" / "secret.txt"}"\n')
+    assert "G005" in codes(check(load_agent(a)))
+    run("graph", "check", a)
+    run("lint", a)
+    assert "SECRET-LINE" not in _all_text(capsys)
+
+
+@pytest.mark.parametrize("target", ["/etc/passwd", "../outside/secret.txt"])
+def test_use_of_a_file_that_is_not_a_skill_file_is_not_echoed(tree, target, capsys):
+    shutil.copy(tree / "outside" / "secret.txt", tree / "agents" / "notes.txt")
+    for use in (f'"{target}"', '"notes.txt"', '"*.txt"'):
+        a = agent(tree, BASE.format(use=use))
+        assert run("graph", "check", a) == 1
+        run("lint", a)
+        text = _all_text(capsys)
+        assert "SECRET-LINE" not in text and "root:" not in text
+
+
+def test_with_a_file_that_is_not_a_parameter_file_is_refused(tree, capsys):
+    (tree / "agents" / "notes.conf").write_text(SECRET + "\n")
+    a = agent(tree, BASE.format(use='"skills.skill"') + 'SKILL Stand WITH "notes.conf"\n')
+    assert "G006" in codes(check(load_agent(a)))
+    run("graph", "check", a)
+    assert "SECRET-LINE" not in _all_text(capsys)
+
+
+def test_library_skills_and_library_agents_still_load():
+    from skilldsl.resources import library_path
+    for f in sorted(library_path("agents").glob("*.agent")):
+        diags = check(load_agent(f))
+        assert not [d for d in diags if d.code in ("G005", "G006", "G007")], f
+
+
+# -- 7: bounded globs --------------------------------------------------------------------------
+
+def test_glob_does_not_follow_symlink_loops(tree):
+    loop = tree / "agents" / "loopd"
+    loop.mkdir()
+    shutil.copy(FIXTURES / "skills.skill", loop / "skills.skill")
+    (loop / "self").symlink_to(loop)
+    (loop / "up").symlink_to(tree / "agents")
+    a = agent(tree, BASE.format(use='"loopd/**/*.skill"'))
+    t0 = time.monotonic()
+    g = load_agent(a)
+    assert time.monotonic() - t0 < 5
+    assert "Stand" in g.loaded and "G102" not in codes(g.diagnostics)
+
+
+def test_glob_does_not_follow_a_symlinked_folder_out_of_the_tree(tree):
+    (tree / "agents" / "ext").symlink_to(tree / "outside")
+    a = agent(tree, BASE.format(use='"ext/*.skill"'))
+    diags = check(load_agent(a))
+    assert "Stand" not in load_agent(a).loaded
+    assert set(codes(diags)) & {"G003", "G005"}
+
+
+def test_glob_is_bounded(tree, monkeypatch):
+    import skilldsl.graph.load as load
+    monkeypatch.setattr(load, "MAX_GLOB_ENTRIES", 50)
+    deep = tree / "agents" / "many"
+    for i in range(60):
+        (deep / f"d{i}").mkdir(parents=True)
+    a = agent(tree, BASE.format(use='"many/**/*.skill"'))
+    assert "G007" in codes(check(load_agent(a)))
+
+
+# -- silent wrong answers ------------------------------------------------------------------------
+
+def test_an_empty_agent_fails_check(tree, capsys):
+    a = agent(tree, "")
+    assert run("graph", "check", a) == 1
+    b = agent(tree, "# nothing here\nAGENT Nothing\n", "b.agent")
+    assert run("graph", "check", b) == 1
+
+
+def test_an_agent_without_initial_fails_check(tree, capsys):
+    a = agent(tree, "AGENT T\nUSE Stand\n")
+    diags = check(load_agent(a))
+    assert "G104" in codes(diags)
+    assert run("graph", "check", a) == 1
+
+
+def test_an_alias_cycle_fails_check_and_does_not_route(tree, capsys):
+    a = agent(tree, BASE.format(use='"skills.skill"') + "SKILL A = B\nSKILL B = A\nStand -> A\nA -> B\nB -> Stand\n")
+    diags = check(load_agent(a))
+    assert "G108" in codes(diags)
+    assert run("graph", "check", a) == 1
+    assert run("graph", "route", a, "Stand", "B") != 0
+
+
+# -- tracebacks --------------------------------------------------------------------------------
+
+def test_deeply_nested_stats_file(tree, capsys):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    s = tree / "stats.json"
+    s.write_text("[" * 100000)
+    assert run("graph", "render", a, "--stats", s) == 2
+    assert "G170" in _all_text(capsys)
+
+
+# -- Severe 3: outputs never destroy inputs ----------------------------------------------------
+
+@pytest.mark.parametrize("which", ["agent", "skills.skill", "walk_f.toml"])
+def test_graph_render_onto_an_input_is_refused(tree, which, capsys):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    target = a if which == "agent" else tree / "agents" / which
+    before = target.read_text()
+    assert run("graph", "render", a, "-o", target) == 2
+    assert target.read_text() == before
+
+
+def test_graph_render_onto_the_stats_file_is_refused(tree):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    s = tree / "stats.json"
+    s.write_text(json.dumps({"transitions": []}))
+    assert run("graph", "render", a, "--stats", s, "-o", s) == 2
+    assert json.loads(s.read_text()) == {"transitions": []}
+
+
+def test_decouple_onto_its_inputs_is_refused_even_with_force(tree, capsys):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    before = a.read_text()
+    assert run("decouple", a, "Walk", "--fast", "Walk_FF", "-o", a, "--force") == 2
+    assert a.read_text() == before
+    p = tree / "agents" / "walk_f.toml"
+    pb = p.read_text()
+    assert run("decouple", a, "Walk", "--fast", "Walk_FF", "-o", tree / "agents" / "new.agent",
+               "--params", p, "--force") == 2
+    assert p.read_text() == pb
+
+
+def test_graph_render_output_honours_the_umask(tree):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    old = os.umask(0o022)
+    try:
+        assert run("graph", "render", a, "-o", tree / "a.dot") == 0
+    finally:
+        os.umask(old)
+    assert (tree / "a.dot").stat().st_mode & 0o777 == 0o644
