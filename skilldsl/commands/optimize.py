@@ -7,7 +7,12 @@ import shlex
 import sys
 from pathlib import Path
 
+from .argtypes import SEED, positive, whole
+
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
+EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
+TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_side | "
+              "turn (deg/s) | kick (ball metres)")
 
 
 def _err(msg: str) -> int:
@@ -18,15 +23,15 @@ def _err(msg: str) -> int:
 def _add_task_args(p, params_help="parameter file (TOML or UT tab form): starting values"):
     p.add_argument("skillfile", help="the .skill file holding the skill")
     p.add_argument("--skill", required=True, help="the skill to optimise / evaluate, e.g. WalkFront_S")
-    p.add_argument("--task", default="walk_front", help="walk_front | walk_back | walk_side | turn | kick")
+    p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
 
 
 def _add_exec_args(p):
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores; 1: serial)")
+    p.add_argument("--workers", type=whole(1), default=None, help="worker processes (default: all cores; 1: serial)")
     p.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786 (pip install skilldsl[dask])")
-    p.add_argument("--dask-local", type=int, metavar="N", help="start a Dask LocalCluster of N workers")
+    p.add_argument("--dask-local", type=whole(1), metavar="N", help="start a Dask LocalCluster of N workers")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
@@ -34,25 +39,32 @@ def register(sub):
     p = sub.add_parser("optimize", help="optimise a skill's parameters on a task (CMA-ES or a baseline)",
                        description="Optimise a skill's PARAMs on the simulator; writes a run folder.")
     _add_task_args(p)
-    p.add_argument("--algo", default="cma", choices=["cma", "hc", "cem", "ga", "rwg"])
-    p.add_argument("--budget", type=int, default=DEFAULTS["budget"],
+    p.add_argument("--algo", default="cma", choices=["cma", "hc", "cem", "ga", "rwg"],
+                   help="cma: CMA-ES (default); the paper's baselines: hc hill climbing, cem cross-entropy, "
+                        "ga genetic algorithm, rwg random weight guessing")
+    p.add_argument("--budget", type=whole(1), default=DEFAULTS["budget"],
                    help=f"simulations in the search: generations x popsize x avg (default {DEFAULTS['budget']}; the paper: 15000)")
-    p.add_argument("--popsize", type=int, default=DEFAULTS["popsize"], help=f"population size (default {DEFAULTS['popsize']})")
-    p.add_argument("--avg", type=int, default=DEFAULTS["avg"], help=f"noisy runs averaged per candidate (default {DEFAULTS['avg']}; the paper: 5 or 10)")
-    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
-    p.add_argument("--sigma0", type=float, default=1.0,
+    p.add_argument("--popsize", type=whole(1), default=DEFAULTS["popsize"],
+                   help=f"population size (default {DEFAULTS['popsize']}; CMA-ES and hc need at least 2)")
+    p.add_argument("--avg", type=whole(1), default=DEFAULTS["avg"], help=f"noisy runs averaged per candidate (default {DEFAULTS['avg']}; the paper: 5 or 10)")
+    p.add_argument("--seed", type=SEED, default=0, help="master seed, a whole number >= 0 (default 0)")
+    p.add_argument("--sigma0", type=positive(), default=1.0,
                    help="scale of every initial step size: CMA-ES's sigma in units of each PARAM's SIGMA, the "
                         "baselines' degree steps (default 1: the paper's settings)")
     p.add_argument("--out", help="run folder (default runs/SKILL-TASK-ALGO-sSEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--eval-timeout", type=positive(allow_zero=True), default=EVAL_TIMEOUT, metavar="S",
+                   help=f"wall seconds one simulation may take before it is stopped and scored the task's "
+                        f"penalty (default {EVAL_TIMEOUT:g}; 0: no limit)")
     _add_exec_args(p)
     p.set_defaults(func=cmd_optimize)
 
     e = sub.add_parser("evaluate", help="mean and standard error of a skill's fitness over noisy runs")
     _add_task_args(e, "parameter file (TOML or UT tab form), e.g. a run's best_params.toml")
-    e.add_argument("--runs", type=int, default=10)
-    e.add_argument("--seed", type=int, default=0)
-    e.add_argument("--format", choices=["text", "json"], default="text")
+    e.add_argument("--runs", type=whole(1), default=10, help="noisy runs to average (default 10)")
+    e.add_argument("--seed", type=SEED, default=0,
+                   help="master seed of the runs' noise, a whole number >= 0 (default 0)")
+    e.add_argument("--format", choices=["text", "json"], default="text", help="text (default) or json")
     _add_exec_args(e)
     e.set_defaults(func=cmd_evaluate)
 
@@ -61,16 +73,19 @@ def register(sub):
                                    "Figure 3(a) (final re-evaluated fitness per algorithm) and 3(c) (learning curves); "
                                    "--configs sweeps CMA-ES over generations x averaging (Figure 3(b)).")
     _add_task_args(c)
-    c.add_argument("--budget", type=int, default=600)
-    c.add_argument("--reps", type=int, default=2, help="repetitions per algorithm (seeds SEED, SEED+1, ...)")
-    c.add_argument("--algos", default="cma,hc,cem,ga,rwg")
-    c.add_argument("--popsize", type=int, help="one population size for all (default: the paper's per algorithm, scaled to the budget)")
-    c.add_argument("--avg", type=int, help="one averaging count for all")
+    c.add_argument("--budget", type=whole(1), default=600, help="simulations per run (default 600; the paper: 15000)")
+    c.add_argument("--reps", type=whole(1), default=2, help="repetitions per algorithm (seeds SEED, SEED+1, ...; default 2)")
+    c.add_argument("--algos", default="cma,hc,cem,ga,rwg",
+                   help="comma-separated algorithms to compare (default cma,hc,cem,ga,rwg); rows of others "
+                        "already in OUT are kept")
+    c.add_argument("--popsize", type=whole(1), help="one population size for all (default: the paper's per algorithm, scaled to the budget)")
+    c.add_argument("--avg", type=whole(1), help="one averaging count for all")
     c.add_argument("--configs", nargs="?", const="default", metavar="PxA,...",
                    help="sweep CMA-ES over population x averaging pairs at the budget (Figure 3(b)); "
                         "default 30x1,30x2,30x5,30x10,15x5,15x10")
-    c.add_argument("--seed", type=int, default=0)
-    c.add_argument("--out", default="runs/compare")
+    c.add_argument("--seed", type=SEED, default=0, help="master seed of the first repetition (default 0)")
+    c.add_argument("--out", default="runs/compare", help="folder of the runs, figures and results.json "
+                                                         "(default runs/compare; a rerun adds to it)")
     _add_exec_args(c)
     c.set_defaults(func=cmd_compare)
 
@@ -90,11 +105,31 @@ def _load_task(args):
         return None, _err(f"{args.skillfile}: no such file")
     task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise)
     diags += tdiags
+    if task is not None and args.params:
+        diags += _unused_params(args, task)
     if diags:
         print(render_all(diags, color=sys.stderr.isatty()), file=sys.stderr)
     if task is None:
         return None, 1
     return task, None
+
+
+def _unused_params(args, task) -> list:
+    """P020 warnings (as lint gives them) for parameter-file names that no skill of the file
+    declares, one per file, so a file meant for another skill is not ignored without a word."""
+    from ..lang import load_file
+    from ..lang.paramfile import read_params, unknown_names
+    known = list(load_file(args.skillfile).params.names)
+    out = []
+    for f in args.params:
+        values, _ = read_params(f)
+        unused = unknown_names(values, known, str(f))
+        if unused and len(unused) == len(values):
+            from ..diagnostics import warning
+            out.append(warning("P021", f"none of the {len(values)} parameter(s) in {f} belongs to {args.skillfile}: "
+                                       f"is it a file for another skill? (the skill runs with its own defaults)"))
+        out += unused
+    return out
 
 
 def _executor(args):
@@ -121,6 +156,8 @@ def _command_line(args) -> str:
              "--seed", str(args.seed), "--out", str(args.out)]
     if args.sigma0 != 1.0:
         parts += ["--sigma0", repr(args.sigma0)]
+    if args.eval_timeout != EVAL_TIMEOUT:
+        parts += ["--eval-timeout", repr(args.eval_timeout)]
     for p in args.params:
         parts += ["--params", p]
     if args.no_noise:
@@ -131,7 +168,7 @@ def _command_line(args) -> str:
 def _default_out(base: str) -> Path:
     out = Path(base)
     n = 2
-    while out.exists() and ((out / "summary.json").exists() or (out / "checkpoint.pkl").exists()):
+    while out.exists() and (not out.is_dir() or any(out.iterdir())):       # a run goes only into an empty folder
         out = Path(f"{base}-{n}")
         n += 1
     return out
@@ -156,6 +193,7 @@ def cmd_optimize(args) -> int:
         with handle:
             res = optimize(task, space, algo=args.algo, budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, executor=handle, out=args.out, resume=args.resume, sigma0=args.sigma0,
+                           eval_timeout=args.eval_timeout,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
         return _err(str(e))
@@ -167,12 +205,34 @@ def cmd_optimize(args) -> int:
     return 0
 
 
+def _print_runs(s: dict, unit: str, what: str) -> None:
+    """One line per re-evaluation run: fitness, fall, sideways displacement and heading change."""
+    rows = s.get("per_run_gait")
+    if not rows:
+        return
+    limit = s.get("heading_limit_deg")
+    print(f"{what} runs" + (f" (a heading change beyond ±{limit:g}° veers):" if limit else ":"))
+    print(f"  {'run':>3}  {'fitness':>9}  {'fell':>4}  {'sideways':>9}  {'drift':>7}  {'heading':>8}")
+    num = lambda v, f: format(v, f) if isinstance(v, (int, float)) else "-"  # noqa: E731
+    for i, r in enumerate(rows, 1):
+        t = r.get("turn_deg")
+        flag = "  veers" if limit and isinstance(t, (int, float)) and abs(t) > limit else ""
+        fell = "-" if r.get("fell") is None else ("yes" if r["fell"] else "no")
+        print(f"  {i:>3}  {num(r['fitness'], '9.3f')}  {fell:>4}  {num(r.get('lateral_m'), '+7.2f')} m  "
+              f"{num(r.get('lateral_drift_m'), '5.2f')} m  {num(t, '+7.1f')}°{flag}")
+
+
 def _print_run(s, out, unit):
     print(f"seed  : {_fmt_stats(s['seed_fitness'], unit)}")
     print(f"answer: {_fmt_stats(s['final'], unit)}  [{s['answer']}, re-evaluated with fresh noise]")
+    _print_runs(s["final"], unit, "the answer's re-evaluation")
     print(f"verdict: {s['verdict']}")
+    if s.get("better_than_seed") is False:
+        print(f"best_params.toml/.txt hold the answer anyway, marked NOT BETTER THAN THE SEED: keep the seed")
     if s["failed_evaluations"]:
-        print(f"{s['failed_evaluations']} evaluation(s) failed and were scored as penalties (see evaluations.jsonl)")
+        print(f"{s['failed_evaluations']} evaluation(s) failed and were scored as penalties (see evaluations.jsonl)"
+              + (f"; {s['timed_out_evaluations']} ran past the {s['eval_timeout_s']:g} s limit"
+                 if s.get("timed_out_evaluations") else ""))
     print(f"{s['evaluations']} of {s['budget']} simulations in {s['wall_seconds']:.0f} s; results in {out}/ "
           f"(best_params.toml, best_params.txt, summary.json, curve.png)")
 
@@ -198,11 +258,13 @@ def cmd_evaluate(args) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     from ..optimize.harness import verdict
-    if args.format == "json":
-        print(json.dumps({"task": task.name, "skill": args.skill, "params": values, **s,
-                          "verdict": verdict(s)}, indent=2))
+    from ..optimize.outputs import _clean
+    if args.format == "json":       # strict JSON: a non-finite number is null
+        print(json.dumps(_clean({"task": task.name, "skill": args.skill, "params": values, **s,
+                                 "verdict": verdict(s)}), indent=2, allow_nan=False))
     else:
         print(f"{args.skill} on {task.name}: {_fmt_stats(s, task.unit)}")
+        _print_runs(s, task.unit, f"{args.skill}'s")
         print(f"verdict: {verdict(s)}")
     return 0
 
@@ -214,8 +276,15 @@ def cmd_compare(args) -> int:
     if task is None:
         return code
     algos = [a.strip() for a in args.algos.split(",") if a.strip()]
+    skipped: list = []
     try:
-        configs = parse_configs(args.configs, args.budget) if args.configs else None
+        configs = parse_configs(args.configs, args.budget, skipped) if args.configs else None
+    except ValueError as e:
+        return _err(str(e))
+    for p, a in skipped:
+        print(f"skilldsl: warning: --configs {p}x{a} skipped: one generation needs {p * a} simulations, more "
+              f"than the budget {args.budget}", file=sys.stderr)
+    try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
         return _err(str(e))

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
+from .argtypes import SEED, finite, positive, whole
 
 
 def _fail(msg: str, code: int = 2) -> int:
@@ -31,6 +32,9 @@ def _load(args):
     if errors:
         print(render_all(diags), file=sys.stderr)
         return None, 1
+    pwarn = [d for d in diags if d.code.startswith("P")]     # parameter files: say what was not used
+    if pwarn:
+        print(render_all(pwarn, color=sys.stderr.isatty()), file=sys.stderr)
     if args.skill is None:
         own = [n for n in skills if n not in ("Stand", "GetUp_Front", "GetUp_Back")] or list(skills)
         if len(own) != 1:
@@ -58,6 +62,36 @@ class _BadOption(Exception):
     pass
 
 
+def mujoco_problem() -> str | None:
+    """Why MuJoCo cannot be loaded here (a MUJOCO_GL backend whose library is missing), or None."""
+    import os
+    try:
+        import mujoco  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - mujoco's GL set-up fails with ImportError, AttributeError, ...
+        gl = os.environ.get("MUJOCO_GL")
+        lib = {"osmesa": "libosmesa6", "egl": "libegl1", "glfw": "libglfw3"}.get(gl or "", "")
+        why = f"{type(exc).__name__}: {exc}"
+        if gl:
+            return (f"cannot load MuJoCo with MUJOCO_GL={gl} ({why}); install its library"
+                    + (f" (Debian/Ubuntu package {lib})" if lib else "")
+                    + ", or choose another backend (MUJOCO_GL=egl or osmesa), or unset MUJOCO_GL for sim")
+        return f"cannot load MuJoCo ({why})"
+    return None
+
+
+def _output_problem(out: Path) -> str | None:
+    import os
+    parent = out.parent
+    if out.is_dir():
+        return f"{out} is a folder; give a file name"
+    if not parent.is_dir():
+        what = "is not a folder" if parent.exists() else "does not exist"
+        return f"{out}: cannot write it: {parent} {what}"
+    if not os.access(parent, os.W_OK):
+        return f"{out}: cannot write it: the folder {parent} is not writable"
+    return None
+
+
 def _simulator(args):
     from ..sim import Simulator
     try:
@@ -70,6 +104,9 @@ def cmd_sim(args) -> int:
     skills, code = _load(args)
     if skills is None:
         return code
+    why = mujoco_problem()
+    if why:
+        return _fail(why)
     if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
         return _fail(f"--seconds must be a positive number, not {args.seconds}")
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
@@ -147,6 +184,9 @@ def cmd_render(args) -> int:
     suffix = out.suffix.lower()
     if suffix not in (".png", ".gif", ".mp4"):
         return _fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
+    why = _output_problem(out) or mujoco_problem()
+    if why:
+        return _fail(why)
     labels = ("", "")
     pair = None
     if args.compare is not None:
@@ -180,6 +220,8 @@ def cmd_render(args) -> int:
             print(f"wrote {out} ({n} frames{', ' + ' | '.join(labels) + ' side by side' if pair else ''})")
     except (R.RenderError, _BadOption) as exc:
         return _fail(str(exc))
+    except OSError as exc:
+        return _fail(f"{out}: cannot write it ({exc.strerror or exc})")
     except KeyboardInterrupt:
         return _fail("interrupted", 130)
     return 0
@@ -189,6 +231,9 @@ def cmd_view(args) -> int:
     skills, code = _load(args)
     if skills is None:
         return code
+    why = mujoco_problem()
+    if why:
+        return _fail(why)
     from ..sim import render as R
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
     try:
@@ -201,35 +246,37 @@ def cmd_view(args) -> int:
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="SKILLFILE")
+    p.add_argument("file", metavar="SKILLFILE", help="the .skill file holding the skill")
     p.add_argument("--skill", metavar="NAME", help="the skill to run (needed when the file has several)")
     p.add_argument("--params", action="append", metavar="P", help="parameter file (TOML or UT tab form); repeatable")
     p.add_argument("--robot-type", type=int, default=0, choices=range(5), metavar="T", help="robot type 0-4 (default 0)")
-    p.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    p.add_argument("--seed", type=SEED, default=0, help="noise seed, a whole number >= 0 (default 0)")
     p.add_argument("--no-noise", action="store_true", help="no actuation noise, no initial-pose perturbation")
-    p.add_argument("--timestep", type=float, default=0.002, help="physics timestep in s (default 0.002)")
-    p.add_argument("--lead-in", type=float, default=0.5, metavar="S", help="seconds of Stand before the skill (default 0.5)")
+    p.add_argument("--timestep", type=positive(), default=0.002, help="physics timestep in s (default 0.002)")
+    p.add_argument("--lead-in", type=positive(allow_zero=True), default=0.5, metavar="S", help="seconds of Stand before the skill (default 0.5)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sim", help="run a skill on the simulated robot and print what it did")
     _common(p)
-    p.add_argument("--seconds", type=float, metavar="S", help="how long (default: 15 s for LOOP skills, one pass + 1 s otherwise)")
+    p.add_argument("--seconds", type=positive(), metavar="S", help="how long (default: 15 s for LOOP skills, one pass + 1 s otherwise)")
     p.add_argument("--no-recover", action="store_true", help="stop at a fall instead of getting up")
-    p.add_argument("--ball", type=float, nargs=2, metavar=("X", "Y"), help="place the ball at (X, Y) m")
+    p.add_argument("--ball", type=finite, nargs=2, metavar=("X", "Y"), help="place the ball at (X, Y) m")
     p.add_argument("--start", choices=("stand", "front", "back"), default="stand", help="start standing or lying down")
-    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="text (default) or json")
     p.set_defaults(func=cmd_sim)
 
     p = sub.add_parser("render", help="draw a skill: keyframe contact sheet (.png) or a video of a run (.gif, .mp4)")
     _common(p)
-    p.add_argument("-o", "--output", required=True, metavar="OUT")
-    p.add_argument("--seconds", type=float, metavar="S", help="video length (default as for sim)")
-    p.add_argument("--at", type=float, metavar="S", help="for .png: a snapshot of the run at S seconds instead of the contact sheet")
-    p.add_argument("--fps", type=int, default=25)
-    p.add_argument("--width", type=int, default=640)
-    p.add_argument("--height", type=int, default=480)
-    p.add_argument("--ball", type=float, nargs=2, metavar=("X", "Y"),
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="the file to write: .png (keyframe contact sheet, or --at snapshot), .gif or .mp4")
+    p.add_argument("--seconds", type=positive(), metavar="S", help="video length (default as for sim)")
+    p.add_argument("--at", type=positive(allow_zero=True), metavar="S",
+                   help="for .png: a snapshot of the run at S seconds instead of the contact sheet")
+    p.add_argument("--fps", type=whole(1, 240), default=25, help="video frames per second, 1-240 (default 25)")
+    p.add_argument("--width", type=whole(16, 4096), default=640, help="image width in pixels (default 640)")
+    p.add_argument("--height", type=whole(16, 4096), default=480, help="image height in pixels (default 480)")
+    p.add_argument("--ball", type=finite, nargs=2, metavar=("X", "Y"),
                    help="place the ball at (X, Y) m (default for kick skills: in front of the kicking foot)")
     p.add_argument("--compare", nargs=2, metavar=("A", "B"),
                    help="two parameter files side by side, e.g. 'seed runs/.../best_params.toml' "
@@ -238,5 +285,5 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("view", help="run a skill in MuJoCo's interactive viewer (needs a display)")
     _common(p)
-    p.add_argument("--seconds", type=float, metavar="S")
+    p.add_argument("--seconds", type=positive(), metavar="S", help="how long (default as for sim)")
     p.set_defaults(func=cmd_view)

@@ -3,8 +3,9 @@
 Every algorithm MAXIMISES. `ask()` returns a list of unit-box vectors (numpy arrays in [0, 1]^n),
 `tell(candidates, fitnesses)` takes their (averaged) fitness, `answer()` is the vector the
 algorithm would hand back now (for CMA-ES and CEM the distribution mean, not the luckiest
-sample). Each algorithm carries its own random state, so pickling it (the harness's
-checkpoint) and unpickling it continues exactly where it stopped.
+sample). Each algorithm carries its own random state and is a function of its seed and of the
+fitnesses it was told: the harness's checkpoint (data only, no pickle) rebuilds one by replaying
+its ask/tell history, which continues exactly where it stopped.
 
 Step sizes are given the way the paper gives them, in degrees; `deg_to_unit` turns an angle
 into per-parameter unit-box steps: an angle parameter moves X° (X / range width), any other
@@ -63,13 +64,11 @@ class Algorithm:
 class CMAES(Algorithm):
     """CMA-ES through pycma: mean at the seed, per-parameter stds from SIGMA, bounds from RANGE.
 
-    pycma draws from numpy's *global* generator (its `seed` option only calls np.random.seed),
-    and that generator's state is not in the strategy's pickle. Worse, its default `randn`
-    option is the bound method np.random.randn, which pickles the global RandomState *by value*:
-    an unpickled strategy silently draws from a private copy. So we give pycma a RandomState of
-    our own as `randn` (pickled with the strategy, one object), and also keep a copy of the
-    global state, swapped in around every call, for any other draw pycma makes. The search is
-    reproducible, resumable and unaffected by anyone else's use of np.random in this process."""
+    pycma draws from numpy's *global* generator (its `seed` option only calls np.random.seed).
+    So we give pycma a RandomState of our own as `randn`, and also keep a copy of the global
+    state, swapped in around every call, for any other draw pycma makes. The search is
+    reproducible (a replay of its ask/tell history rebuilds it exactly) and unaffected by anyone
+    else's use of np.random in this process."""
 
     name = "cma"
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .algorithms import PAPER_CONFIGS
-from .harness import Interrupted, RunError, optimize
+from .harness import CHECKPOINT, LEGACY_CHECKPOINT, Interrupted, RunError, optimize
 
 DEFAULT_CONFIGS = ((30, 1), (30, 2), (30, 5), (30, 10), (15, 5), (15, 10))
 
@@ -34,7 +34,9 @@ def scaled_config(algo: str, budget: int, popsize=None, avg=None, min_generation
     return p, a
 
 
-def parse_configs(text: str, budget: int) -> list[tuple[int, int]]:
+def parse_configs(text: str, budget: int, skipped: list | None = None) -> list[tuple[int, int]]:
+    """POPSIZExAVG pairs (or the paper's six for "default") that fit the budget; the ones that
+    do not are appended to `skipped` as (popsize, avg) so the caller can say so."""
     if text in (None, "default"):
         pairs = list(DEFAULT_CONFIGS)
     else:
@@ -44,24 +46,32 @@ def parse_configs(text: str, budget: int) -> list[tuple[int, int]]:
                 p, a = (int(v) for v in part.lower().split("x"))
             except ValueError:
                 raise ValueError(f"--configs: '{part}' is not POPSIZExAVG (e.g. 30x10)") from None
+            if p < 2 or a < 1:
+                raise ValueError(f"--configs: '{part}': CMA-ES needs a population of at least 2 and at least "
+                                 f"1 averaging run")
             pairs.append((p, a))
     ok = [(p, a) for p, a in pairs if budget // (p * a) >= 1]
+    if skipped is not None:
+        skipped.extend(pa for pa in pairs if pa not in ok)
     if not ok:
-        raise ValueError(f"--configs: no configuration fits the budget {budget}")
+        smallest = min(p * a for p, a in pairs)
+        raise ValueError(f"--configs: no configuration fits the budget {budget} "
+                         f"(the smallest needs {smallest} simulations for one generation)")
     return ok
 
 
 def _run(task, space, out: Path, **kw):
     s = out / "summary.json"
-    if s.exists():
-        summ = json.loads(s.read_text())
+    if s.exists() and (out / CHECKPOINT).exists():
+        try:
+            summ = json.loads(s.read_text())
+        except (OSError, ValueError) as e:
+            raise RunError(f"{s}: cannot read it ({e}); move the folder away to run it again") from None
         if not summ.get("interrupted") and summ.get("final"):
             return summ, _read_curve(out / "curve.csv")
-    resume = (out / "checkpoint.pkl").exists()
-    if not resume and out.exists():
-        for f in out.iterdir():   # a folder left by a run killed before its first checkpoint
-            if f.is_file():
-                f.unlink()
+    # a run's checkpoint is the first file it writes: a folder without one is not ours to touch
+    # (the harness refuses it and names what is there); an old pickle checkpoint is refused unread
+    resume = (out / CHECKPOINT).exists() or (out / LEGACY_CHECKPOINT).exists()
     res = optimize(task, space, out=out, resume=resume, **kw)
     return res.summary, res.curve
 
@@ -79,17 +89,47 @@ def _agg(finals: list[dict]) -> dict:
             "runs": sum(f["runs"] for f in finals)}
 
 
+def _previous(out: Path, result: dict) -> dict | None:
+    """results.json of an earlier comparison in OUT at the same settings (its rows are kept), None
+    if there is none; RunError if OUT holds one at other settings."""
+    path = out / "results.json"
+    if not path.exists():
+        return None
+    try:
+        prev = json.loads(path.read_text())
+        if not isinstance(prev, dict):
+            raise ValueError("not an object")
+    except (OSError, ValueError) as e:
+        raise RunError(f"{path}: cannot read the earlier comparison ({e}); move it away to start afresh") from None
+    for k in ("task", "budget", "reps", "seed"):
+        if k in prev and prev[k] != result[k]:
+            raise RunError(f"{out} holds a comparison with {k} {prev[k]} (this one: {result[k]}); "
+                           f"use the same settings to add to it, or choose another --out")
+    return prev
+
+
 def compare_algorithms(task, space, *, algos=("cma", "hc", "cem", "ga", "rwg"), budget=600, reps=2, seed=0,
                        out="runs/compare", executor=None, popsize=None, avg=None, configs=None, quiet=False):
+    """Figure 3: `algos` at one budget over `reps` repetitions, and CMA-ES over `configs`. Running
+    again into the same OUT adds to what is there: rows of algorithms and configurations not run
+    this time are kept (from results.json and their run folders), so `--algos cma --configs`
+    after a five-algorithm comparison adds Figure 3(b) and leaves 3(a) and 3(c) whole."""
     from .progress import default_progress
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
+        raise RunError(f"repetitions must be a whole number >= 1, not {reps!r}")
     for a in algos:
         if a not in PAPER_CONFIGS:
             raise RunError(f"unknown algorithm '{a}' (choose from {', '.join(PAPER_CONFIGS)})")
-    result = {"task": task.name, "budget": budget, "reps": reps, "algorithms": [], "configs": [], "figures": []}
+    if not algos and not configs:
+        raise RunError("nothing to run: give --algos and/or --configs")
+    result = {"task": task.name, "budget": budget, "reps": reps, "seed": seed, "algorithms": [], "configs": [],
+              "figures": []}
+    prev = _previous(out, result) if out.exists() else None
+    out.mkdir(parents=True, exist_ok=True)
     curves = {}
-    seed_fit = None
+    seed_fit = (prev or {}).get("seed_fitness")
+    rows = {r["algo"]: r for r in (prev or {}).get("algorithms", []) if isinstance(r, dict) and "algo" in r}
     for a in algos:
         p, av = scaled_config(a, budget, popsize, avg)
         finals, cs = [], []
@@ -100,8 +140,17 @@ def compare_algorithms(task, space, *, algos=("cma", "hc", "cem", "ga", "rwg"), 
             finals.append(summ["final"])
             cs.append(curve)
             seed_fit = seed_fit or summ.get("seed_fitness")
-        result["algorithms"].append({"algo": a, "popsize": p, "avg": av, **_agg(finals)})
+        rows[a] = {"algo": a, "popsize": p, "avg": av, **_agg(finals)}
         curves[a] = cs
+    for a in rows:                     # kept from before: their curves from their run folders
+        if a not in curves:
+            cs = [_read_curve(out / a / f"rep{r}" / "curve.csv") for r in range(reps)
+                  if (out / a / f"rep{r}" / "curve.csv").exists()]
+            if cs:
+                curves[a] = cs
+    result["algorithms"] = [rows[a] for a in PAPER_CONFIGS if a in rows]
+    crow = {(r["popsize"], r["avg"]): r for r in (prev or {}).get("configs", [])
+            if isinstance(r, dict) and "popsize" in r and "avg" in r}
     for p, av in configs or ():
         finals = []
         for r in range(reps):
@@ -109,12 +158,40 @@ def compare_algorithms(task, space, *, algos=("cma", "hc", "cem", "ga", "rwg"), 
                            popsize=p, avg=av, seed=seed + r, executor=executor,
                            progress=default_progress(f"cma {p}x{av} rep {r + 1}/{reps}", quiet))
             finals.append(summ["final"])
+            seed_fit = seed_fit or summ.get("seed_fitness")
         g = budget // (p * av)
-        result["configs"].append({"label": f"{g}x{p}x{av}", "generations": g, "popsize": p, "avg": av, **_agg(finals)})
+        crow[(p, av)] = {"label": f"{g}x{p}x{av}", "generations": g, "popsize": p, "avg": av, **_agg(finals)}
+    result["configs"] = sorted(crow.values(), key=lambda r: (-r["popsize"], r["avg"]))
     result["seed_fitness"] = seed_fit
     result["figures"] = draw_figures(result, curves, out, task.unit)
-    (out / "results.json").write_text(json.dumps(result, indent=2) + "\n")
+    from .outputs import _atomic_text, _clean
+    _atomic_text(out / "results.json", json.dumps(_clean(result), indent=2) + "\n")
     return result
+
+
+def fig3a(result, unit: str):
+    """Figure 3(a): each algorithm's re-evaluated fitness (mean over repetitions ± s.e.), falls
+    annotated above each bar, inside the axes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = result["algorithms"]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    x = np.arange(len(rows))
+    ax.bar(x, [r["mean"] for r in rows], yerr=[r["stderr"] for r in rows], capsize=5, color="tab:blue", alpha=0.8)
+    ax.set_xticks(x, [f"{r['algo'].upper()}\n{r['popsize']}x{r['avg']}" for r in rows])
+    for i, r in enumerate(rows):    # above the error bar's top (or the zero line of a negative bar)
+        ax.annotate(f"falls {r['falls']}/{r['runs']}", (i, max(r["mean"] + r["stderr"], 0.0)), ha="center",
+                    va="bottom", fontsize=7, xytext=(0, 4), textcoords="offset points")
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 0.15 * (hi - lo))         # headroom: the labels stay inside the axes
+    if result.get("seed_fitness"):
+        ax.axhline(result["seed_fitness"]["mean"], color="gray", ls="--", lw=1, label="seed")
+        ax.legend(fontsize=8)
+    ax.set_ylabel(f"re-evaluated fitness ({unit})")
+    ax.set_title(f"{result['task']}: {result['budget']} simulations, {result['reps']} repetition(s)")
+    fig.tight_layout()
+    return fig
 
 
 def draw_figures(result, curves, out: Path, unit: str) -> list[str]:
@@ -124,18 +201,7 @@ def draw_figures(result, curves, out: Path, unit: str) -> list[str]:
     figs = []
     rows = result["algorithms"]
     if rows:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        x = np.arange(len(rows))
-        ax.bar(x, [r["mean"] for r in rows], yerr=[r["stderr"] for r in rows], capsize=5, color="tab:blue", alpha=0.8)
-        ax.set_xticks(x, [f"{r['algo'].upper()}\n{r['popsize']}x{r['avg']}" for r in rows])
-        for i, r in enumerate(rows):
-            ax.annotate(f"falls {r['falls']}/{r['runs']}", (i, r["mean"]), ha="center", va="bottom", fontsize=7,
-                        xytext=(0, 8), textcoords="offset points")
-        if result.get("seed_fitness"):
-            ax.axhline(result["seed_fitness"]["mean"], color="gray", ls="--", lw=1, label="seed")
-            ax.legend(fontsize=8)
-        ax.set_ylabel(f"re-evaluated fitness ({unit})")
-        ax.set_title(f"{result['task']}: {result['budget']} simulations, {result['reps']} repetition(s)")
+        fig = fig3a(result, unit)
         figs.append(_save(plt, fig, out / "fig3a.png"))
         fig, ax = plt.subplots(figsize=(7, 4))
         for a, cs in curves.items():

@@ -35,6 +35,11 @@ def write_outputs(outdir: Path, result, space, write_params=None):
     header = (f"{s['algo']} on {s['task']}: {s['evaluations']} of {s['budget']} evaluations, seed {s['seed']}"
               + (f"; re-evaluated {s['final']['mean']:.4g} +- {s['final']['stderr']:.2g} over {s['final']['runs']} runs"
                  if s.get("final") else "; INTERRUPTED (resume with --resume)"))
+    if s.get("better_than_seed") is False:
+        header = ("NOT BETTER THAN THE SEED: re-evaluated, these values score no higher than the skill's own "
+                  f"defaults ({s['final']['mean']:.4g} vs {s['seed_fitness']['mean']:.4g}); keep the seed\n" + header)
+    if s.get("verdict", "").startswith("NOT A RESULT"):
+        header = f"{s['verdict']}\n" + header
     write_params_toml(outdir / "best_params.toml", result.params, header)
     write_params_ut(outdir / "best_params.txt", result.params, header)
     _atomic_text(outdir / "summary.json", json.dumps(_clean(s), indent=2) + "\n")
@@ -55,6 +60,16 @@ def write_curve_csv(outdir: Path, curve):
 
 
 def plot_curve(curve, path, *, title="", unit="", final=None, seed_fitness=None):
+    import matplotlib.pyplot as plt
+    fig = curve_figure(curve, title=title, unit=unit, final=final, seed_fitness=seed_fitness)
+    tmp = Path(str(path) + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
+    """The learning curve (fitness above; falls, flight and torso pitch below), unsaved."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -79,20 +94,24 @@ def plot_curve(curve, path, *, title="", unit="", final=None, seed_fitness=None)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     if len(axes) > 1:
+        # one axis per unit: percentages on the left, the torso pitch (degrees) on a labelled twin
         ax2 = axes[1][0]
-        ax2.plot(ev, [100 * (r.get("fall_rate") or 0) for r in curve], color="tab:red", label="falls (% of runs)")
+        lines = ax2.plot(ev, [100 * (r.get("fall_rate") or 0) for r in curve], color="tab:red",
+                         label="falls (% of runs)")
         if any(r.get("flight_fraction") is not None for r in curve):
-            ax2.plot(ev, [100 * (r.get("flight_fraction") or 0) for r in curve], color="tab:purple",
-                     label="flight (% of time)")
+            lines += ax2.plot(ev, [100 * (r.get("flight_fraction") or 0) for r in curve], color="tab:purple",
+                              label="flight (% of time)")
+        ax2.set_ylabel("% of runs / of time", fontsize=8)
         if any(r.get("pitch_mean_deg") is not None for r in curve):
-            ax2.plot(ev, [r.get("pitch_mean_deg") or 0 for r in curve], color="tab:brown", label="torso pitch (deg)")
+            ax3 = ax2.twinx()
+            lines += ax3.plot(ev, [r.get("pitch_mean_deg") or 0 for r in curve], color="tab:brown", ls="--",
+                              label="torso pitch (deg, right axis)")
+            ax3.set_ylabel("torso pitch (deg)", fontsize=8, color="tab:brown")
+            ax3.tick_params(axis="y", colors="tab:brown")
         ax2.grid(alpha=0.3)
-        ax2.legend(fontsize=7, loc="best")
+        ax2.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="best")
         ax2.set_xlabel("simulations")
     else:
         ax.set_xlabel("simulations")
     fig.tight_layout()
-    tmp = Path(str(path) + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    return fig

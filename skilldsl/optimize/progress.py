@@ -19,34 +19,50 @@ class RichProgress:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
         self.generations, self.budget = generations, budget
         self.t0, self.e0 = time.perf_counter(), evals
-        self.best = self.mean = float("nan")
         self.gen = gen
         self.console.print(f"[bold]{self.label}[/bold]  {generations} generations, budget {budget} simulations, "
                            f"on {executor}" + (f" (resuming at generation {gen + 1})" if gen else ""))
-        self.progress = Progress(TextColumn("gen {task.fields[gen]}/{task.fields[gens]}"), BarColumn(),
-                                 MofNCompleteColumn(), TextColumn("evals"),
-                                 TextColumn("best {task.fields[best]}  mean {task.fields[mean]}"),
-                                 TextColumn("{task.fields[rate]} ev/s"), TimeRemainingColumn(),
+        # one bar per phase, each labelled: the seed's re-evaluation, the search, the answer's
+        self.progress = Progress(TextColumn("{task.description:<7}"), TextColumn("{task.fields[what]}"), BarColumn(),
+                                 MofNCompleteColumn(), TextColumn("{task.fields[unit]}"),
+                                 TextColumn("{task.fields[extra]}"),
+                                 TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
                                  console=self.console, transient=False, refresh_per_second=4)
         self.progress.start()
-        self.task = self.progress.add_task("search", total=budget, completed=evals, gen=gen + 1 if gen < generations else gen,
-                                           gens=generations, best="-", mean="-", rate="-")
+        self.task = None
+
+    def phase(self, name, total, label=""):
+        if self.progress is None:
+            return
+        self.phase_name = name
+        self.t0, self.e0 = time.perf_counter(), 0
+        search = name == "search"
+        gen = self.gen + 1 if self.gen < self.generations else self.gen
+        self.task = self.progress.add_task(
+            name, total=total, what=f"gen {gen}/{self.generations}" if search else label,
+            unit="evals" if search else "runs", extra="best -  mean -" if search else "", rate="")
+        if not self.console.is_terminal:
+            self.console.print(f"{name}: {label}", markup=False, highlight=False)
 
     def advance(self, results):
-        if self.progress is None:
+        if self.progress is None or self.task is None:
             return
         self.progress.advance(self.task, len(results))
-        done = self.progress.tasks[0].completed
+        if self.phase_name == "search" and self.e0 == 0 and results and results[0] is None:
+            self.e0 = len(results)            # evaluations a resumed run had done already
+            return
+        t = self.progress.tasks[-1]
         dt = time.perf_counter() - self.t0
-        if dt > 0 and done > self.e0:
-            self.progress.update(self.task, rate=f"{(done - self.e0) / dt:.1f}")
+        if dt > 0 and t.completed > self.e0:
+            self.progress.update(self.task, rate=f"{(t.completed - self.e0) / dt:.1f} ev/s")
 
     def generation(self, row):
-        if self.progress is None:
+        if self.progress is None or self.task is None:
             return
         g = row["generation"]
-        self.progress.update(self.task, completed=row["evaluations"], gen=min(g + 1, self.generations),
-                             best=f"{row['best']:.3f}", mean=f"{row['mean']:.3f}")
+        self.gen = g
+        self.progress.update(self.task, completed=row["evaluations"], what=f"gen {min(g + 1, self.generations)}/{self.generations}",
+                             extra=f"best {row['best']:.3f}  mean {row['mean']:.3f}")
         if not self.console.is_terminal and (g % self.every == 0 or g == self.generations):
             extra = ""
             if row.get("fall_rate") is not None:

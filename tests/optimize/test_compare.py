@@ -39,3 +39,51 @@ def test_verdict_allows_one_fall_in_ten_at_any_run_count():
     assert verdict({"falls": 4, "runs": 30}).startswith("NOT A RESULT")
     assert verdict({"falls": 2, "runs": 10}).startswith("NOT A RESULT")
     assert verdict({"falls": 0, "runs": 5}) == "ok"
+
+
+# --- issue 13: compare-algorithms adds to OUT; fig3a's labels stay inside --------------------
+
+def _cmp(out, **kw):
+    from skilldsl.optimize.compare import compare_algorithms
+    from skilldsl.tasks.quadratic import NoisyQuadratic
+    t = NoisyQuadratic()
+    args = dict(budget=40, reps=1, out=out, popsize=4, avg=2, quiet=True)
+    args.update(kw)
+    return compare_algorithms(t, t.space(), **args)
+
+
+def test_a_configs_sweep_after_a_comparison_keeps_the_comparison(tmp_path):
+    import json
+    out = tmp_path / "cmp"
+    _cmp(out, algos=("cma", "rwg"))
+    r = _cmp(out, algos=("cma",), configs=[(4, 2), (2, 1)])
+    assert [a["algo"] for a in r["algorithms"]] == ["cma", "rwg"]          # rwg is not dropped
+    assert [c["label"] for c in r["configs"]] == ["5x4x2", "20x2x1"]
+    again = _cmp(out, algos=("cma", "rwg"))                                  # a rerun without --configs
+    assert [c["label"] for c in again["configs"]] == ["5x4x2", "20x2x1"]
+    saved = json.loads((out / "results.json").read_text())
+    assert saved["configs"] == again["configs"] and [a["algo"] for a in saved["algorithms"]] == ["cma", "rwg"]
+    with pytest.raises(Exception, match="budget 40"):
+        _cmp(out, algos=("cma",), budget=80)                                 # other settings: refused
+
+
+def test_skipped_configurations_are_named():
+    skipped = []
+    assert parse_configs("default", 100, skipped) == [(30, 1), (30, 2), (15, 5)]
+    assert skipped == [(30, 5), (30, 10), (15, 10)]
+
+
+def test_fig3a_labels_stay_inside_the_axes():
+    from skilldsl.optimize.compare import fig3a
+    result = {"task": "t", "budget": 10, "reps": 2, "seed_fitness": {"mean": 1.0},
+              "algorithms": [{"algo": a, "popsize": 4, "avg": 2, "mean": m, "stderr": 0.01, "falls": 0, "runs": 10}
+                             for a, m in (("cma", 5.0), ("hc", 4.9), ("rwg", -1.0))]}
+    fig = fig3a(result, "m")
+    fig.canvas.draw()
+    ax = fig.get_axes()[0]
+    box = ax.get_window_extent()
+    texts = [t for t in ax.texts if t.get_text().startswith("falls")]
+    assert len(texts) == 3
+    for t in texts:
+        b = t.get_window_extent()
+        assert box.y0 <= b.y0 and b.y1 <= box.y1, t.get_text()

@@ -2,7 +2,6 @@
 
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -92,7 +91,7 @@ def test_ctrl_c_then_resume_equals_uninterrupted(tmp_path, algo):
     part = ei.value.result
     assert part.interrupted and part.summary["generations"] == 3
     assert json.loads((tmp_path / "r" / "summary.json").read_text())["interrupted"] is True
-    ck = pickle.loads((tmp_path / "r" / CHECKPOINT).read_bytes())
+    ck = json.loads((tmp_path / "r" / CHECKPOINT).read_text())
     assert len(ck["partial"]["search"]) == 16                  # finished evaluations are kept
     resumed = optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", resume=True, **KW)
     assert task.calls == 10 + 600 + 10 + 1                     # nothing evaluated twice
