@@ -67,10 +67,11 @@ def _limb(body: str) -> str | None:
 class _Colours:
     """Limb colours on the model's geoms while in use; the model is restored afterwards."""
 
-    def __init__(self, sim):
+    def __init__(self, sim, arm_alpha: float = 1.0):
         import mujoco
         self.m = sim.model
         self.saved = self.m.geom_rgba.copy()
+        self.arms = []
         for g in range(self.m.ngeom):
             body = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_BODY, int(self.m.geom_bodyid[g])) or ""
             limb = _limb(body)
@@ -78,7 +79,14 @@ class _Colours:
                 rgba = np.array(LIMB_COLOURS[limb])
                 if self.saved[g][:3].mean() < 0.5:       # a joint housing: darker
                     rgba[:3] *= 0.6
+                if limb.startswith("arm"):
+                    self.arms.append(g)
+                    rgba[3] = arm_alpha
                 self.m.geom_rgba[g] = rgba
+
+    def arm_alpha(self, alpha: float) -> None:
+        """Arms see-through (alpha < 1) where they would hide the hips: the side view."""
+        self.m.geom_rgba[self.arms, 3] = alpha
 
     def __enter__(self):
         return self
@@ -188,8 +196,9 @@ def contact_sheet(sim, skill, out: str | Path, width: int = 640, height: int = 4
     r = _renderer(sim, cell, cell)
     fig, axes = plt.subplots(len(rows_of), n, figsize=(2.4 * n + 0.4, 2.55 * len(rows_of) + 0.5), squeeze=False)
     try:
-        with _Colours(sim):
+        with _Colours(sim) as colours:
             for row, (view, sk, label) in enumerate(rows_of):
+                colours.arm_alpha(0.35 if view == "side" else 1.0)
                 for i, k in enumerate(sk.keyframes):
                     ax = axes[row][i]
                     ax.imshow(pose_image(sim, k.targets, renderer=r, view=view, ball=ball))
@@ -206,7 +215,7 @@ def contact_sheet(sim, skill, out: str | Path, width: int = 640, height: int = 4
     what = f"{skill.name}{'  (LOOP)' if skill.loop else ''}"
     if ball is not None:
         what += f"  ball at ({ball[0]:g}, {ball[1]:g}) m"
-    fig.suptitle(what + "   (side view: the robot faces right)", fontsize=9)
+    fig.suptitle(what + "   (side view: the robot faces right, arms see-through)", fontsize=9)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(out, dpi=100)
     plt.close(fig)
