@@ -104,6 +104,8 @@ def test_compare_puts_seed_and_answer_side_by_side(tmp_path, sim):
     from PIL import Image
     im = Image.open(gif)
     assert im.size == (96 * 2 + 4, 72) and im.n_frames == 5
+    top = np.asarray(im.convert("RGB"))[:3]
+    assert (top[:, :96].max(axis=2) < 40).mean() > 0.8 and (top[:, 100:].max(axis=2) < 40).mean() > 0.8  # overlays
     p = _cli(WALK, "--skill", "WalkFront_S", "-o", str(gif), "--compare", "seed", str(tmp_path / "nope.toml"))
     assert p.returncode == 2 and "nope.toml" in p.stderr and "Traceback" not in p.stderr
 
