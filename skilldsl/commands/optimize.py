@@ -184,6 +184,12 @@ def cmd_optimize(args) -> int:
         return code
     space = task.space()
     args.out = str(Path(args.out) if args.out else _default_out(f"runs/{args.skill}-{args.task}-{args.algo}-s{args.seed}"))
+    from ..files import same_file
+    from ..optimize.harness import _OWN_FILES
+    for p in [args.skillfile, *(args.params or ())]:     # the run's files must not be its inputs (issue 12)
+        if any(same_file(Path(args.out) / n, p) for n in _OWN_FILES):
+            return _err(f"{p} is one of the files the run writes in {args.out}: refusing to overwrite it; "
+                        "copy it elsewhere first")
     try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:

@@ -82,6 +82,12 @@ def parse_ut(text: str, file: str = "<params>") -> tuple[dict[str, float], list[
         values[name] = float(value)
     if in_block:
         diags.append(error("P004", "a /* comment is never closed", Span(file, len(lines), 1)))
+    bad = [d for d in diags if d.code in ("P001", "P002", "P003")]
+    if len(bad) > 3 and len(bad) > len(first_line):
+        # mostly not name<TAB>value lines: not a parameter file, so none of its lines is echoed
+        return {}, [error("P006", f"{file} is not a parameter file: {len(bad)} of its lines are not "
+                                  "'name<TAB>value'", Span(file, bad[0].span.line, 1),
+                          "a parameter file is TOML or one 'name<TAB>value' per line")]
     return values, diags
 
 

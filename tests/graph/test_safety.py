@@ -215,3 +215,15 @@ def test_graph_render_output_honours_the_umask(tree):
     finally:
         os.umask(old)
     assert (tree / "a.dot").stat().st_mode & 0o777 == 0o644
+
+
+# -- 6: bounded output -------------------------------------------------------------------------
+
+def test_a_long_agent_line_gives_bounded_output(tree, capsys):
+    line = "Stand -> " + ", ".join(f"X{i}" for i in range(3000))
+    a = agent(tree, "AGENT B\nUSE Stand\nINITIAL Stand\n" + line + "\n")
+    assert run("graph", "check", a) == 1
+    out = _all_text(capsys)
+    assert len(out) < 50 * 1024 and "more diagnostic(s) not shown" in out
+    run("lint", a)
+    assert len(_all_text(capsys)) < 50 * 1024

@@ -186,8 +186,10 @@ def test_deep_parentheses_alone_are_fine(tmp_path, capsys):
     f = tmp_path / "p.skill"
     f.write_text(skill("setTarget he1 " + "(" * 3000 + "1" + ")" * 3000))
     assert run("lint", f) == 0
+    capsys.readouterr()
     assert run("compile", f, "--format", "json") == 0
-    assert '"HeadYaw": 1' in capsys.readouterr().out or True
+    out = json.loads(capsys.readouterr().out)
+    assert 1.0 in out["skills"][0]["keyframes"][0]["targets"].values()
 
 
 @pytest.mark.parametrize("line", DEEP, ids=["plus", "minus", "negparens", "times"])
@@ -267,6 +269,15 @@ def test_duplicate_keys_in_ut_parameter_files_warn():
     assert [d.code for d in diags] == ["P005"] and diags[0].span.line == 3
 
 
+def test_a_file_that_is_not_a_parameter_file_is_not_echoed(tmp_path, capsys):
+    f = _skill_file(tmp_path)
+    p = tmp_path / "passwd"
+    p.write_text("".join(f"user{i}:x:{i}:{i}:SECRET-{i}:/home/u{i}:/bin/sh\n" for i in range(20)))
+    assert run("lint", f, "--params", p) == 1
+    out = capsys.readouterr()
+    assert "P006" in out.out and "SECRET" not in out.out + out.err
+
+
 def test_unreadable_files_exit_2_everywhere(tmp_path, capsys):
     f = tmp_path / "bin.skill"
     f.write_bytes(b"\xff\xfe\x00 not utf-8")
@@ -311,3 +322,12 @@ def test_long_line_lint_output_is_linear(tmp_path, capsys):
     run("lint", f)
     out = capsys.readouterr().out
     assert len(out) < 20 * f.stat().st_size
+
+
+def test_a_one_line_fcp_file_gives_bounded_output(tmp_path, capsys):
+    moves = "".join(f'<move id="99" angle="{i}"/>' for i in range(10000))
+    x = tmp_path / "big.xml"
+    x.write_text(f'<behavior description="x"><slot delta="0.1">{moves}</slot></behavior>')
+    assert run("import", x) == 1
+    out = capsys.readouterr()
+    assert len(out.out + out.err) < 50 * 1024
