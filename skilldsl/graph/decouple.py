@@ -135,7 +135,9 @@ def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> l
     from .load import load_agent_text
     base = Path(rebase[1]) if rebase is not None else Path(agent.path).parent
     before = {(d.code, d.message) for d in check(agent, max_jump=None) if d.is_error}
-    after = load_agent_text(new_text, agent.path, base_dir=base, skills=None)
+    # rebased, the new agent reads the original's files from its own folder: allowed for this check
+    allow = (*agent.allow, *([rebase[0]] if rebase is not None else []))
+    after = load_agent_text(new_text, agent.path, base_dir=base, skills=None, allow=allow)
     out = []
     for d in check(after, max_jump=None):
         if not d.is_error or (d.code, d.message) in before:

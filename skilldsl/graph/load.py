@@ -43,7 +43,8 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
     af = parse_agent_text(text, path)
     base = Path(base_dir) if base_dir is not None else Path.cwd()
     roots = _roots(base, allow)
-    g = AgentGraph(name=Path(path).stem if not path.startswith("<") else "agent", path=path, file=af)
+    g = AgentGraph(name=Path(path).stem if not path.startswith("<") else "agent", path=path, file=af,
+                   allow=tuple(allow))
     diags = g.diagnostics
     diags.extend(af.diagnostics)
 

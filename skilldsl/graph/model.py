@@ -105,6 +105,7 @@ class AgentGraph:
     edges: dict[tuple[str, str], Edge] = field(default_factory=dict)
     rules: list[Require] = field(default_factory=list)
     diagnostics: list = field(default_factory=list)     # found while loading (syntax, files, names)
+    allow: tuple = ()                # folders besides its own and the library that USE/WITH may read
     _graph: object = None
 
     # -- structure -----------------------------------------------------------------------------

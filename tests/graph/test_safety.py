@@ -227,3 +227,22 @@ def test_a_long_agent_line_gives_bounded_output(tree, capsys):
     assert len(out) < 50 * 1024 and "more diagnostic(s) not shown" in out
     run("lint", a)
     assert len(_all_text(capsys)) < 50 * 1024
+
+
+def test_decouple_into_another_folder_still_works(tree, capsys):
+    a = agent(tree, (FIXTURES / "base.agent").read_text())
+    (tree / "b").mkdir()
+    new = tree / "b" / "new.agent"
+    assert run("decouple", a, "Walk", "--fast", "Walk_FF", "-o", new) == 0
+    assert "--allow-path" in capsys.readouterr().err
+    assert run("graph", "check", new) == 1                      # it reads ../agents/: confined
+    assert run("graph", "check", "--allow-path", tree / "agents", new) == 0
+
+
+@pytest.mark.parametrize("use", ['"evil.skill"', '"*.skill"'])
+def test_a_linked_skill_file_pointing_out_of_the_tree_is_refused(tree, use, capsys):
+    (tree / "agents" / "evil.skill").symlink_to(tree / "outside" / "secret.txt")
+    a = agent(tree, BASE.format(use=use))
+    assert "G005" in codes(check(load_agent(a)))
+    run("graph", "check", a)
+    assert "SECRET-LINE" not in _all_text(capsys)
