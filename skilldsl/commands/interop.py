@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, Severity, render_all
 from ..files import OutputRefused, check_outputs, write_all
-from .lang import report_warnings, unreadable
+from .lang import report_warnings, unreadable, unused_param_warnings
 
 
 def _fail(msg: str) -> int:
@@ -151,13 +151,14 @@ def cmd_export(args) -> int:
         _report(mod.diagnostics)
         print(f"export: {src}: {len(mod.errors)} error(s); nothing written", file=sys.stderr)
         return 2 if unreadable(mod.diagnostics) else 1
-    report_warnings(mod.diagnostics)
     if args.skill:
         missing = [s for s in args.skill if s not in mod.skills]
         if missing:
             from ..diagnostics import did_you_mean
             hint = did_you_mean(missing[0], mod.skills) or f"skills: {', '.join(mod.skills)}"
             return _fail(f"no skill {missing[0]} in {src} ({hint})")
+    chosen = [mod.skills[s] for s in args.skill] if args.skill else list(mod.skills.values())
+    report_warnings(mod.diagnostics + unused_param_warnings(mod, chosen, args.params or ()))
     if args.to == "skl":
         return _export_skl(args, mod)
     return _export_fcp(args, mod)
