@@ -3,6 +3,7 @@
 
     python benchmarks/bench_sim.py [--repeats 5] [--timestep 0.002 0.005]
     python benchmarks/bench_sim.py --physics-table      # integrator x timestep: falls, speed, cost
+    python benchmarks/bench_sim.py --profile            # where a physics step's time goes
 
 Prints one line per configuration: median over the repeats.
 """
@@ -54,7 +55,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
         mujoco.mj_step(m, d, nstep=nstep)
         loop.append(seconds / (time.perf_counter() - t0))
     # open-loop replay of our run's own commands through rollout: the physics of the walk
-    # without the Python controller
+    # without the controller (the per-cycle executor records them)
     sim.reset(0)
     ex = sim.executor()
     ex.set_skill(skills["WalkFront_S"])
@@ -62,7 +63,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
     for _ in range(int(round(seconds / ex.cycle))):
         ex.step()
         cmds.append(d.ctrl.copy())
-    replay_ctrl = np.repeat(np.array(cmds), ex.nstep, axis=0)[None]
+    replay_ctrl = np.repeat(np.array(cmds), sim.nstep, axis=0)[None]
     sim.reset(0)
     mujoco.mj_getState(m, d, state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
     replay = []
@@ -73,7 +74,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
     o, r, l = statistics.median(ours), statistics.median(raw), statistics.median(loop)
     p = statistics.median(replay)
     print(f"timestep {timestep * 1000:.0f} ms, {nstep} physics steps, {seconds:g} s walk (WalkFront_S, noise on):")
-    print(f"  skilldsl Simulator.run (20 ms Python control loop): {o:7.1f} sim s / wall s  "
+    print(f"  skilldsl run_plan (segments rolled out in C):       {o:7.1f} sim s / wall s  "
           f"({seconds / o * 1000:.0f} ms per trial; walk {statistics.mean(speeds):.3f} m/s, {falls}/{repeats} fell)")
     print(f"  raw mujoco.rollout, zero control:                  {r:7.1f} sim s / wall s  ({seconds / r * 1000:.0f} ms)")
     print(f"  raw mj_step(nstep={nstep}), zero control:           {l:7.1f} sim s / wall s  ({seconds / l * 1000:.0f} ms)")
@@ -98,15 +99,52 @@ def physics_table(seeds: int = 3) -> None:
                   f"unstable {sum(r.unstable for r in st + wk)}  {wall * 1000:.0f} ms per run", flush=True)
 
 
+def profile(seconds: float = 15.0) -> None:
+    """MuJoCo's own timers over a walk (per-cycle path, so the world's data holds them): the share
+    of a step spent in position (kinematics, collision), constraint (solver) and the integrator;
+    contacts and solver iterations per step; for each timestep and solver setting."""
+    from skilldsl.runtime import Executor
+    skills = library_skills(0, ("Stand", "WalkFront_S"))
+    T = mujoco.mjtTimer
+    print(f"{'setting':34s} {'ms/15s':>8s} {'position':>9s} {'collision':>9s} {'solver':>7s} {'advance':>8s} "
+          f"{'contacts':>8s} {'iters':>6s}")
+    for ts in (0.002, 0.005):
+        for label, opt in (("Newton (default)", {}), ("CG", {"solver": 1}), ("Newton, 20 iters", {"iterations": 20}),
+                           ("Newton, tolerance 1e-6", {"tolerance": 1e-6})):
+            sim = Simulator(robot_type=0, noise=True, timestep=ts)
+            for k, v in opt.items():
+                setattr(sim.model.opt, k, v)
+            sim.reset(0)
+            ex = Executor(sim, 0)
+            ex.set_skill(skills["WalkFront_S"])
+            ncon, nit = [], []
+            t0 = time.perf_counter()
+            for _ in range(int(round(seconds / sim.cycle))):
+                ex.step()
+                ncon.append(sim.data.ncon)
+                nit.append(int(sim.data.solver_niter[0]))
+            wall = time.perf_counter() - t0
+            tm = sim.data.timer
+            step = tm[int(T.mjTIMER_STEP)].duration or 1e-12
+            sh = {k: tm[int(getattr(T, "mjTIMER_" + k))].duration / step for k in ("POSITION", "POS_COLLISION",
+                                                                                  "CONSTRAINT", "ADVANCE")}
+            print(f"{ts * 1000:.0f} ms, {label:28s} {wall * 1000:8.0f} {sh['POSITION']:9.0%} {sh['POS_COLLISION']:9.0%} "
+                  f"{sh['CONSTRAINT']:7.0%} {sh['ADVANCE']:8.0%} {np.mean(ncon):8.1f} {np.mean(nit):6.1f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=15.0)
     ap.add_argument("--timestep", type=float, nargs="+", default=[0.002, 0.005])
     ap.add_argument("--physics-table", action="store_true", help="falls, speed and cost per integrator x timestep")
+    ap.add_argument("--profile", action="store_true", help="MuJoCo's timers: where a physics step's time goes")
     a = ap.parse_args()
     if a.physics_table:
         physics_table()
+        return
+    if a.profile:
+        profile(a.seconds)
         return
     print(f"mujoco {mujoco.__version__}, one thread, median of {a.repeats}")
     for ts in a.timestep:

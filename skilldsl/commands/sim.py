@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import Severity, render_all
+from ..sim.model import TIMESTEP
 from .argtypes import SEED, finite, positive, whole
 
 
@@ -252,7 +253,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot-type", type=int, default=0, choices=range(5), metavar="T", help="robot type 0-4 (default 0)")
     p.add_argument("--seed", type=SEED, default=0, help="noise seed, a whole number >= 0 (default 0)")
     p.add_argument("--no-noise", action="store_true", help="no actuation noise, no initial-pose perturbation")
-    p.add_argument("--timestep", type=positive(), default=0.002, help="physics timestep in s (default 0.002)")
+    p.add_argument("--timestep", type=positive(), default=TIMESTEP, help=f"physics timestep in s (default {TIMESTEP})")
     p.add_argument("--lead-in", type=positive(allow_zero=True), default=0.5, metavar="S", help="seconds of Stand before the skill (default 0.5)")
 
 

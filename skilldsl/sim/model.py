@@ -24,7 +24,7 @@ import jinja2
 from ..robot import RobotProfile
 
 # Physics defaults (docs/simulator.md says how they were chosen).
-TIMESTEP = 0.002
+TIMESTEP = 0.005
 FRICTION = (1.0, 0.005, 0.0001)        # sliding, torsional, rolling (robot and floor)
 SOLREF = (0.02, 1.0)
 

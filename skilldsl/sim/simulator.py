@@ -70,7 +70,7 @@ class Simulator:
         self.noise_cmd_deg = noise_cmd_deg
         self.noise_init_deg = noise_init_deg
         self.model, self.info = build_model(self.robot, timestep=timestep, integrator=integrator)
-        self.data = mujoco.MjData(self.model)
+        self._d = mujoco.MjData(self.model)
         m = self.model
         self.timestep = float(m.opt.timestep)
         self.joint_names = self.robot.joint_names
@@ -99,9 +99,16 @@ class Simulator:
         self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self._nstate = mujoco.mj_stateSize(m, self._spec)
         self._scratch: list = []
+        self._stale = False
         self.rng = np.random.default_rng(0)
         self.ball_home: np.ndarray | None = None
         self.reset(0)
+
+    @property
+    def data(self):
+        """The MuJoCo data, with its derived quantities (positions, sensors) up to date."""
+        self._fresh()
+        return self._d
 
     # -- state -----------------------------------------------------------------------------------
     def reset(self, seed: int | None = 0, pose: Mapping[str, float] | None = None, *,
@@ -111,7 +118,7 @@ class Simulator:
         `lying="front"|"back"` puts it on its front or back instead. The ball goes off the field."""
         import mujoco
         self.rng = np.random.default_rng(seed)
-        m, d = self.model, self.data
+        m, d = self.model, self._d
         m.actuator_gainprm[:] = self._gain0
         m.actuator_biasprm[:] = self._bias0
         mujoco.mj_resetData(m, d)
@@ -131,7 +138,7 @@ class Simulator:
 
     def _place_root(self, x: float, y: float, yaw_deg: float, lying: str | None = None) -> None:
         import mujoco
-        m, d = self.model, self.data
+        m, d = self.model, self._d
         a = self.root_qadr
         qyaw = np.array([math.cos(math.radians(yaw_deg) / 2), 0, 0, math.sin(math.radians(yaw_deg) / 2)])
         if lying:
@@ -150,7 +157,7 @@ class Simulator:
         mujoco.mj_forward(m, d)
 
     def _lowest_point(self) -> float:
-        m, d = self.model, self.data
+        m, d = self.model, self._d
         low = np.inf
         for g in self._robot_geoms:
             c = d.geom_xpos[g]
@@ -167,13 +174,13 @@ class Simulator:
 
     def beam(self, x: float, y: float, yaw: float = 0.0) -> None:
         """Put the robot, as it is posed now, at (x, y) facing yaw (degrees), feet on the ground, at rest."""
-        self.data.qvel[:] = 0
+        self._d.qvel[:] = 0
         self._place_root(x, y, yaw)
 
     def place_ball(self, xy: Sequence[float] | None) -> None:
         """Ball at rest at (x, y) on the ground; None parks it out of play (beside the field)."""
         import mujoco
-        d = self.data
+        d = self._d
         a, v = self.ball_qadr, self.ball_dadr
         if xy is None:
             d.qpos[a:a + 3] = (0.0, FIELD_LENGTH, BALL_RADIUS)     # well off the field
@@ -186,7 +193,7 @@ class Simulator:
         mujoco.mj_forward(self.model, d)
 
     def ball_position(self) -> np.ndarray:
-        return self.data.qpos[self.ball_qadr:self.ball_qadr + 3].copy()
+        return self._d.qpos[self.ball_qadr:self.ball_qadr + 3].copy()
 
     def ball_in_goal(self) -> str | None:
         """"opp" when the ball is wholly inside the goal at +x, "own" at -x, else None."""
@@ -200,26 +207,27 @@ class Simulator:
 
     def torso_pose(self) -> tuple[np.ndarray, float]:
         """(position (3,), yaw degrees) of the torso: ground truth."""
-        R = self.data.xmat[self.torso_id].reshape(3, 3)
-        return self.data.xpos[self.torso_id].copy(), math.degrees(math.atan2(R[1, 0], R[0, 0]))
+        self._fresh()
+        R = self._d.xmat[self.torso_id].reshape(3, 3)
+        return self._d.xpos[self.torso_id].copy(), math.degrees(math.atan2(R[1, 0], R[0, 0]))
 
     # -- the world's interface to a controller: commands in, observations out --------------------
     def joint_angles(self) -> np.ndarray:
         """Current joint angles (rad), in the profile's joint order."""
-        return self.data.qpos[self.qadr].copy()
+        return self._d.qpos[self.qadr].copy()
 
     def snapshot(self) -> "Snapshot":
         """The exact physics state (with the solver's warm start), to restore or roll out from."""
         import mujoco
         st = np.empty(self._nstate)
-        mujoco.mj_getState(self.model, self.data, st, self._spec)
-        return Snapshot(st, self.data.qacc_warmstart.copy())
+        mujoco.mj_getState(self.model, self._d, st, self._spec)
+        return Snapshot(st, self._d.qacc_warmstart.copy())
 
     def restore(self, snap: "Snapshot") -> None:
         import mujoco
-        mujoco.mj_setState(self.model, self.data, snap.state, self._spec)
-        self.data.qacc_warmstart[:] = snap.warmstart
-        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_setState(self.model, self._d, snap.state, self._spec)
+        self._d.qacc_warmstart[:] = snap.warmstart
+        self._stale = True
 
     def set_gain_scales(self, scales: np.ndarray) -> None:
         """Multiply every servo's kp and kv by `scales` (profile joint order); 1 = as built."""
@@ -232,7 +240,7 @@ class Simulator:
         """One control cycle: `command` (rad, joint order) to the servos, nstep physics steps.
         Returns the cycle's observation (arrays of length 1)."""
         import mujoco
-        d = self.data
+        d = self._d
         t_expect = float(d.time) + self.nstep * self.timestep
         d.ctrl[self.act_ids] = command
         mujoco.mj_step(self.model, d, nstep=self.nstep)
@@ -243,9 +251,10 @@ class Simulator:
 
     def observe_now(self) -> "Observations":
         """The current state as a one-row Observations (sensors as of the last forward pass)."""
+        self._fresh()
         a = self.ball_qadr
-        t = np.array([self.data.time])
-        return self._observations(t, t, self.data.sensordata[None, :], self.data.qpos[None, a:a + 3], False)
+        t = np.array([self._d.time])
+        return self._observations(t, t, self._d.sensordata[None, :], self._d.qpos[None, a:a + 3], False)
 
     def rollout(self, commands: np.ndarray, starts: "Sequence[Snapshot]", nthread: int = 1) -> "list[Observations]":
         """Open-loop segments in C (mujoco.rollout): commands (batch, cycles, joints) in rad, one
@@ -269,15 +278,21 @@ class Simulator:
             ctrl = np.repeat(ctrl, self.nstep, axis=1)
             init = np.array([s.state for s in starts[b0:b0 + nb]])
             warm = np.array([s.warmstart for s in starts[b0:b0 + nb]])
-            data = self.data if B == 1 else self._datas(min(nthread, nb))
+            data = self._d if B == 1 else self._datas(min(nthread, nb))
             state, sens = _rollout.rollout(m, data, init, ctrl, initial_warmstart=warm)
             for b in range(nb):
                 t = state[b, last, 0]
                 t_expect = init[b, 0] + (np.arange(1, C + 1) * self.nstep) * self.timestep
                 out.append(self._observations(t, t_expect, sens[b, last], state[b, last, a:a + 3], False))
         if B == 1:
-            mujoco.mj_forward(m, self.data)
+            self._stale = True          # derived quantities (positions, sensors) are recomputed on demand
         return out
+
+    def _fresh(self) -> None:
+        if self._stale:
+            import mujoco
+            mujoco.mj_forward(self.model, self._d)
+            self._stale = False
 
     def _datas(self, n: int):
         import mujoco

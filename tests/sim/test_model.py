@@ -86,7 +86,7 @@ def test_generated_model_is_left_right_mirror_symmetric():
 
 def test_mjcf_is_ours_and_names_the_physics():
     xml = build_mjcf(load_robot("nao", 0))
-    assert 'integrator="implicitfast"' in xml and 'timestep="0.002"' in xml
+    assert 'integrator="implicitfast"' in xml and 'timestep="0.005"' in xml
     assert xml.count("<position ") == 22
 
 
