@@ -103,6 +103,10 @@ def _load_task(args):
         return None, 1
     if not Path(args.skillfile).exists():
         return None, _err(f"{args.skillfile}: no such file")
+    from .sim import mujoco_problem
+    why = mujoco_problem()          # (every simulation would fail: say why once, before any runs)
+    if why:
+        return None, _err(why)
     task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise)
     diags += tdiags
     if task is not None and args.params:

@@ -80,6 +80,16 @@ def mujoco_problem() -> str | None:
     return None
 
 
+def _finite(o):
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite(v) for v in o]
+    return o
+
+
 def _output_problem(out: Path) -> str | None:
     import os
     parent = out.parent
@@ -127,7 +137,7 @@ def cmd_sim(args) -> int:
         out = {"skill": args.skill, "seed": args.seed, "robot_type": args.robot_type, "noise": not args.no_noise}
         out.update(res.to_json())
         out["plan"] = [list(p) for p in plan]
-        print(json.dumps(out, indent=2))
+        print(json.dumps(_finite(out), indent=2, allow_nan=False))     # strict JSON: NaN becomes null
     else:
         speed = res.speed
         ratio = res.sim_seconds / res.wall_seconds if res.wall_seconds > 0 else float("inf")

@@ -95,3 +95,26 @@ def test_sim_warns_about_a_params_file_for_another_skill(tmp_path, capsys):
     assert main(["sim", KICK, "--skill", "Kick_L", "--seconds", "0.1", "--no-noise", "--params", str(other)]) == 0
     err = _err(capsys)
     assert "P020" in err and "w_step" in err
+
+
+def test_sim_json_is_strict_json(capsys, monkeypatch):
+    import json
+
+    from skilldsl.sim import Simulator
+
+    class Res:
+        unstable = True
+
+        def to_json(self):
+            return {"forward_m": float("nan"), "falls": [float("inf")], "unstable": True}
+    monkeypatch.setattr(Simulator, "run", lambda self, *a, **kw: Res())
+    assert main(["sim", KICK, "--skill", "Kick_L", "--seconds", "0.1", "--format", "json"]) == 0
+    d = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"{c} in JSON output"))
+    assert d["forward_m"] is None and d["falls"] == [None] and d["unstable"] is True
+
+
+def test_optimize_and_evaluate_say_when_mujoco_cannot_load(capsys, monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "osmesa")
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    assert main(["evaluate", KICK, "--skill", "Kick_L", "--task", "kick", "--runs", "1", "--workers", "1"]) == 2
+    assert "MUJOCO_GL=osmesa" in _err(capsys)
