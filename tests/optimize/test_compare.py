@@ -47,7 +47,7 @@ def _cmp(out, **kw):
     from skilldsl.optimize.compare import compare_algorithms
     from skilldsl.tasks.quadratic import NoisyQuadratic
     t = NoisyQuadratic()
-    args = dict(budget=40, reps=1, out=out, popsize=4, avg=2, quiet=True)
+    args = dict(budget=16, reps=1, out=out, popsize=4, avg=2, quiet=True)
     args.update(kw)
     return compare_algorithms(t, t.space(), **args)
 
@@ -58,12 +58,12 @@ def test_a_configs_sweep_after_a_comparison_keeps_the_comparison(tmp_path):
     _cmp(out, algos=("cma", "rwg"))
     r = _cmp(out, algos=("cma",), configs=[(4, 2), (2, 1)])
     assert [a["algo"] for a in r["algorithms"]] == ["cma", "rwg"]          # rwg is not dropped
-    assert [c["label"] for c in r["configs"]] == ["5x4x2", "20x2x1"]
+    assert [c["label"] for c in r["configs"]] == ["2x4x2", "8x2x1"]
     again = _cmp(out, algos=("cma", "rwg"))                                  # a rerun without --configs
-    assert [c["label"] for c in again["configs"]] == ["5x4x2", "20x2x1"]
+    assert [c["label"] for c in again["configs"]] == ["2x4x2", "8x2x1"]
     saved = json.loads((out / "results.json").read_text())
     assert saved["configs"] == again["configs"] and [a["algo"] for a in saved["algorithms"]] == ["cma", "rwg"]
-    with pytest.raises(Exception, match="budget 40"):
+    with pytest.raises(Exception, match="budget 16"):
         _cmp(out, algos=("cma",), budget=80)                                 # other settings: refused
 
 
