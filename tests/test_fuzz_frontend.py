@@ -88,7 +88,9 @@ def commands(d: Path, o: Path):
         ["import", k, "--params", p, "-o", o / "k.skill"],
         ["import", x, "-o", o / "fcp.skill"],
         ["graph", "check", a], ["graph", "render", a, "--stats", j, "-o", o / "a.dot"],
-        ["graph", "render", a, "--format", "json"],
+        ["graph", "render", a, "--format", "json"], ["graph", "route", a, "Stand", "Walk"],
+        ["decouple", a, "Walk", "--fast", "Walk_FF", "-o", o / "new.agent", "--params", o / "new.toml", "--force"],
+        ["fmt", o / "fmt.skill"],
     ]
 
 
@@ -102,12 +104,18 @@ def _fuzz(tmp_path_factory, files):
         (d / name).write_bytes(data)
     before = _digest(d)
     size = sum(len(v) for v in files.values())
+    (o / "fmt.skill").write_bytes(files["f.skill"])
     for args in commands(d, o):
         rc, text = _run(args)
         assert rc in (0, 1, 2), (args, rc, text[-2000:])
         assert "Traceback" not in text, (args, text[-3000:])
         assert len(text) < 200_000 + 30 * size, (args, len(text))
     assert _digest(d) == before, "an input file changed"
+    formatted = (o / "fmt.skill").read_bytes()
+    if formatted != files["f.skill"]:       # fmt wrote it: it reads back to the same meaning
+        from skilldsl.commands.lang import fmt_changes_meaning
+        original = files["f.skill"].decode("utf-8").removeprefix("\ufeff")
+        assert fmt_changes_meaning(original, formatted.decode("utf-8")) is None
 
 
 files = st.fixed_dictionaries({
