@@ -96,7 +96,17 @@ def _result(r) -> bool:
 
 
 def _stats(s) -> bool:
-    return isinstance(s, dict) and _num(s.get("mean"), allow_none=True) and _int(s.get("runs"))
+    """A re-evaluation's figures: numbers (or null) only, and per-run rows of numbers and flags."""
+    if not (isinstance(s, dict) and _num(s.get("mean"), allow_none=True) and _int(s.get("runs"))):
+        return False
+    for k, v in s.items():
+        if k == "per_run_gait":
+            if not (isinstance(v, list) and all(isinstance(r, dict) and all(
+                    x is None or isinstance(x, bool) or _num(x) for x in r.values()) for r in v)):
+                return False
+        elif not (v is None or _num(v)):
+            return False
+    return True
 
 
 def load(path: Path) -> dict:
@@ -160,4 +170,6 @@ def load(path: Path) -> dict:
     state["partial"] = partial
     if not _num(state["wall"]):
         raise bad("wall must be a finite number")
+    if not _int(state.get("timed_out", 0)):
+        raise bad("timed_out must be a whole number >= 0")
     return state
