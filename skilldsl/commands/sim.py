@@ -195,7 +195,8 @@ def cmd_render(args) -> int:
     suffix = out.suffix.lower()
     if suffix not in (".png", ".gif", ".mp4"):
         return _fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
-    why = _output_problem(out) or mujoco_problem()
+    from ..files import output_conflict
+    why = output_conflict(out, [args.file, *(args.params or ())]) or _output_problem(out) or mujoco_problem()
     if why:
         return _fail(why)
     labels = ("", "")
