@@ -152,8 +152,11 @@ def load(path: Path) -> dict:
         state["told"][g] = [float(f) for f in fs]
     if not all(isinstance(a, str) and len(a) == 32 for a in state["asked"]):
         raise bad("asked must hold one 32-character digest per generation")
-    if not all(isinstance(r, dict) and _num(r.get("best")) for r in state["curve"]):
-        raise bad("curve rows must be objects with a finite 'best'")
+    need_row = ("generation", "evaluations", "best", "best_stderr", "mean", "mean_stderr", "best_so_far")
+    for g, r in enumerate(state["curve"]):
+        if not (isinstance(r, dict) and all(_num(r.get(k)) for k in need_row)
+                and all(v is None or _num(v) for v in r.values())):
+            raise bad(f"curve[{g}] must be an object of numbers ({', '.join(need_row)} finite)")
     for k in ("seed_eval", "final"):
         if state.get(k) is not None and not _stats(state[k]):
             raise bad(f"'{k}' must be null or an object with mean and runs")

@@ -81,6 +81,7 @@ def test_the_checkpoint_is_plain_json_and_a_pickle_in_its_place_is_refused(tmp_p
     (lambda s: s.update(gen=99), "gen, evals"),
     (lambda s: s["final"].update(stderr="{__import__('os')}"), "'final' must be"),
     (lambda s: s.update(timed_out=-1), "timed_out"),
+    (lambda s: s["curve"][0].update(mean="x"), r"curve\[0\]"),
 ])
 def test_a_crafted_checkpoint_is_refused_with_the_field_named(tmp_path, edit, message):
     t = NoisyQuadratic()
