@@ -4,6 +4,7 @@ for names), never raised. The graph checks proper live in checks.py."""
 
 from __future__ import annotations
 
+import fnmatch
 import os
 import re
 from collections.abc import Iterable, Mapping
@@ -319,23 +320,30 @@ class _GlobTooLarge(Exception):
 _MAGIC = re.compile(r"[*?\[]")
 
 
-def _component_regex(part: str) -> str:
-    out, i = "", 0
-    while i < len(part):
-        c = part[i]
-        if c == "*":
-            out += "[^/]*"
-        elif c == "?":
-            out += "[^/]"
-        elif c == "[" and (j := part.find("]", i + 2 if part[i + 1:i + 2] in ("!", "]") else i + 1)) > 0:
-            body = part[i + 1:j]
-            body = "^" + body[1:] if body.startswith("!") else body
-            out += "[" + body.replace("\\", "\\\\") + "]"
-            i = j
-        else:
-            out += re.escape(c)
-        i += 1
-    return out
+def _glob_match(pat: tuple[str, ...], path: tuple[str, ...]) -> bool:
+    """Does `path` (folder names, then the file's) match `pat`, glob components where '**' stands
+    for any number of folders? Component by component with fnmatch, no recursion."""
+    def closure(states):
+        out, todo = set(states), list(states)
+        while todo:
+            i = todo.pop()
+            if i < len(pat) and pat[i] == "**" and i + 1 not in out:
+                out.add(i + 1)
+                todo.append(i + 1)
+        return out
+    states = {0}
+    for comp in path:
+        nxt = set()
+        for i in closure(states):
+            if i < len(pat):
+                if pat[i] == "**":
+                    nxt.add(i)
+                elif fnmatch.fnmatchcase(comp, pat[i]):
+                    nxt.add(i + 1)
+        if not nxt:
+            return False
+        states = nxt
+    return len(pat) in closure(states)
 
 
 def bounded_glob(pattern: str, limit: int | None = None) -> list[Path]:
@@ -349,15 +357,7 @@ def bounded_glob(pattern: str, limit: int | None = None) -> list[Path]:
     if fixed == len(parts):
         return [Path(pattern)] if os.path.lexists(pattern) else []
     top = os.path.join(*parts[:fixed]) if fixed else "."
-    rest = parts[fixed:]
-    rx = ""
-    for i, part in enumerate(rest):
-        last = i == len(rest) - 1
-        if part == "**":
-            rx += ".*" if last else "(?:[^/]+/)*"
-        else:
-            rx += _component_regex(part) + ("" if last else "/")
-    match = re.compile(rx + r"\Z", re.S).match
+    rest = tuple(parts[fixed:])
     hidden = any(part.startswith(".") for part in rest)     # as glob: '*' does not match '.name'
     found, seen = [], 0
     for d, dirs, files in os.walk(top, followlinks=False):
@@ -365,10 +365,10 @@ def bounded_glob(pattern: str, limit: int | None = None) -> list[Path]:
         if seen > limit:
             raise _GlobTooLarge(top)
         dirs[:] = sorted(x for x in dirs if hidden or not x.startswith("."))
-        rel = os.path.relpath(d, top).replace(os.sep, "/")
-        rel = "" if rel == "." else rel + "/"
+        rel = os.path.relpath(d, top)
+        folders = () if rel == "." else tuple(Path(rel).parts)
         for name in sorted(files):
-            if (hidden or not name.startswith(".")) and match(rel + name):
+            if (hidden or not name.startswith(".")) and _glob_match(rest, folders + (name,)):
                 found.append(Path(d, name))
     return found
 

@@ -246,3 +246,20 @@ def test_a_linked_skill_file_pointing_out_of_the_tree_is_refused(tree, use, caps
     assert "G005" in codes(check(load_agent(a)))
     run("graph", "check", a)
     assert "SECRET-LINE" not in _all_text(capsys)
+
+
+GLOBS = ["*.skill", "**/*.skill", "b/**/*.skill", "b/*/*.skill", "**", "b/**", "*/d/*", "[ab]*", "[!a]*.skill",
+         "x[[]1].skill", "?.skill", "**/d/**/*.skill", "g/**/j.skill", "[]", "[!]", "*[", "b/**/**/e.skill"]
+
+
+@pytest.mark.parametrize("pattern", GLOBS)
+def test_bounded_glob_matches_what_glob_matches_without_links(tmp_path, pattern):
+    import glob
+    from skilldsl.graph.load import bounded_glob
+    for p in ["a.skill", "b/c.skill", "b/d/e.skill", "b/d/f.txt", "x[1].skill", "g/h/i/j.skill", "k.skill.bak",
+              ".hidden.skill", "b/.h/z.skill"]:
+        (tmp_path / p).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / p).write_text("x")
+    want = {p for p in glob.glob(str(tmp_path / pattern), recursive=True) if os.path.isfile(p)}
+    got = {str(p) for p in bounded_glob(str(tmp_path / pattern)) if p.is_file()}
+    assert got == want
