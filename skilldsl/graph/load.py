@@ -19,6 +19,7 @@ from .parser import AgentDecl, Alias, EdgeStmt, Initial, Require, Use, parse_age
 
 
 MAX_GLOB_ENTRIES = 10_000     # files and folders one USE glob may visit
+MAX_USE_FILES = 500           # skill files one USE item may load
 SKILL_SUFFIXES = (".skill",)
 PARAM_SUFFIXES = (".toml", ".txt", ".params", ".param")
 
@@ -414,6 +415,9 @@ def _use(item, base: Path, roots=None, af=None):
             files.append(f)
     if diags:
         return [], diags[:5]
+    if len(files) > MAX_USE_FILES:
+        return [], [error("G007", f"USE \"{item.value}\" matches {len(files)} skill files, more than "
+                                  f"{MAX_USE_FILES}", item.span, "name a smaller folder", src)]
     if not files:
         return [], [error("G003", f"USE \"{item.value}\" matches no files (looked in {base})", item.span,
                           "paths are relative to the agent file")]

@@ -132,6 +132,15 @@ def test_glob_does_not_follow_a_symlinked_folder_out_of_the_tree(tree):
     assert set(codes(diags)) & {"G003", "G005"}
 
 
+def test_glob_loads_a_bounded_number_of_files(tree, monkeypatch):
+    import skilldsl.graph.load as load
+    monkeypatch.setattr(load, "MAX_USE_FILES", 3)
+    for i in range(5):
+        shutil.copy(FIXTURES / "jump.skill", tree / "agents" / f"j{i}.skill")
+    a = agent(tree, BASE.format(use='"j*.skill"'))
+    assert "G007" in codes(check(load_agent(a)))
+
+
 def test_glob_is_bounded(tree, monkeypatch):
     import skilldsl.graph.load as load
     monkeypatch.setattr(load, "MAX_GLOB_ENTRIES", 50)
