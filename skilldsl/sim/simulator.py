@@ -186,6 +186,8 @@ class Simulator:
             d.qpos[a:a + 3] = (0.0, FIELD_LENGTH, BALL_RADIUS)     # well off the field
             self.ball_home = None
         else:
+            if len(xy) < 2 or not all(math.isfinite(float(v)) for v in xy[:2]):
+                raise ValueError(f"the ball's position must be two finite numbers (x, y), not {tuple(xy)}")
             d.qpos[a:a + 3] = (float(xy[0]), float(xy[1]), BALL_RADIUS)
             self.ball_home = np.array(xy[:2], dtype=float)
         d.qpos[a + 3:a + 7] = (1, 0, 0, 0)

@@ -188,6 +188,7 @@ class WalkFront(SkillTask):
     name = "walk_front"
     unit = "m"
     penalty = -2.0
+    heading_limit_deg = 45.0     # the verdict calls an answer that turns more than this "veers"
 
     def score(self, res):
         return res.forward_m
@@ -220,6 +221,7 @@ class Turn(SkillTask):
     unit = "deg/s"
     seconds = 10.0
     penalty = -50.0
+    heading_limit_deg = None     # turning is the point
 
     def score(self, res):
         right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
@@ -238,6 +240,7 @@ class Kick(SkillTask):
     stand_seconds = 1.0
     recover = False
     penalty = -1.0
+    heading_limit_deg = None
     BALL_X = 0.19           # m ahead of the robot's origin: the toes at ~0.125, a 2 cm gap
     FOOT_Y = 0.077          # m: the foot's lateral offset at the reset pose
 
