@@ -106,9 +106,6 @@ class ParamSpace:
                 seen.setdefault(p.name, p)
         return ParamSpace(seen.values())
 
-    def subset(self, names: Iterable[str]) -> "ParamSpace":
-        return ParamSpace(self[n] for n in names)
-
     def with_defaults(self, values: Mapping[str, float]) -> "ParamSpace":
         """The same space with new defaults (e.g. read from a parameter file)."""
         out = []

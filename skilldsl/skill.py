@@ -97,12 +97,6 @@ class KeyframeTemplate:
     interp: str = "step"
 
 
-class CompileError(Exception):
-    def __init__(self, message: str, span=None):
-        super().__init__(message)
-        self.span = span
-
-
 @dataclass
 class SkillTemplate:
     name: str
@@ -167,4 +161,4 @@ class SkillTemplate:
         return CompiledSkill(self.name, self.loop, tuple(frames), robot.name, robot.type)
 
 
-__all__ = ["Keyframe", "CompiledSkill", "SkillTemplate", "KeyframeTemplate", "Op", "CompileError", "EvalError"]
+__all__ = ["Keyframe", "CompiledSkill", "SkillTemplate", "KeyframeTemplate", "Op", "EvalError"]

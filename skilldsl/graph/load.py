@@ -266,19 +266,9 @@ def _loaded_from_object(name, obj, file, span) -> LoadedSkill:
     return LoadedSkill(name, obj, compiled, file, span, mirror)
 
 
-def _front_end():
-    try:
-        from ..lang import load_file
-    except ImportError:  # the skill language front end is not installed in this build
-        return None
-    return load_file
-
-
 def _load_skill_file(path: Path):
     """(name -> LoadedSkill, error diagnostics) for one skill file."""
-    load_file = _front_end()
-    if load_file is None:
-        return {}, [error("G009", f"cannot load {path}: the skill language front end (skilldsl.lang) is missing")]
+    from ..lang import load_file
     mod = load_file(str(path))
     errs = [d for d in mod.diagnostics if d.is_error]
     out = {}
@@ -443,10 +433,7 @@ def _read_params(path: Path, span: Span | None, af, roots=None):
     if not path.is_file():
         return {}, [error("G004", f"parameter file {path} does not exist", span,
                           "paths are relative to the agent file", af.source_line(span))]
-    try:
-        from ..lang.paramfile import read_params
-    except ImportError:
-        return {}, [error("G009", "cannot read parameter files: skilldsl.lang.paramfile is missing", span)]
+    from ..lang.paramfile import read_params
     values, diags = read_params(str(path))
     return {k.lstrip("$"): float(v) for k, v in (values or {}).items()}, list(diags)
 

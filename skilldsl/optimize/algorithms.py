@@ -57,9 +57,6 @@ class Algorithm:
     def answer(self) -> np.ndarray:
         return self.best_x.copy()
 
-    def describe(self) -> dict:
-        return {"algo": self.name, "popsize": self.popsize}
-
 
 class CMAES(Algorithm):
     """CMA-ES through pycma: mean at the seed, per-parameter stds from SIGMA, bounds from RANGE.
@@ -109,9 +106,6 @@ class CMAES(Algorithm):
     def answer(self):
         return np.clip(np.asarray(self.es.result.xfavorite, dtype=float), 0.0, 1.0)
 
-    def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "sigma0": self.sigma0, "stds": "SIGMA"}
-
 
 class HillClimbing(Algorithm):
     """Hill climbing: each generation re-scores the current point with fresh noise (slot 0) and
@@ -149,9 +143,6 @@ class HillClimbing(Algorithm):
     def answer(self):
         return self.current.copy()
 
-    def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "step_deg": 10.0, "decay": "linear"}
-
 
 class CrossEntropy(Algorithm):
     """Cross-entropy method: independent Gaussians per parameter (initial sigma 30°), refitted
@@ -179,9 +170,6 @@ class CrossEntropy(Algorithm):
 
     def answer(self):
         return self.mean.copy()
-
-    def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "sigma_deg": 30.0, "elite": self.n_elite}
 
 
 class Genetic(Algorithm):
@@ -228,9 +216,6 @@ class Genetic(Algorithm):
     def answer(self):
         return self.last_best.copy()
 
-    def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "bound_deg": 30.0, "elite": self.n_elite}
-
 
 class RandomGuessing(Algorithm):
     """Random weight guessing: Gaussian guesses (sigma 30°) around the seed; the answer is the
@@ -247,9 +232,6 @@ class RandomGuessing(Algorithm):
 
     def _tell(self, xs, fs):
         pass
-
-    def describe(self):
-        return {"algo": self.name, "popsize": self.popsize, "sigma_deg": 30.0}
 
 
 ALGORITHMS: dict[str, type[Algorithm]] = {

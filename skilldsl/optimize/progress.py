@@ -3,7 +3,6 @@ mean, evaluations per second and time left; one line per generation when not on 
 
 from __future__ import annotations
 
-import sys
 import time
 
 
@@ -83,4 +82,4 @@ def default_progress(label: str, quiet: bool = False):
     if quiet:
         from .harness import _Quiet
         return _Quiet()
-    return RichProgress(label, every=1 if sys.stderr.isatty() else 1)
+    return RichProgress(label, every=1)

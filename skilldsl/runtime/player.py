@@ -25,10 +25,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # skilldsl.skill imports the language front end
-    from ..skill import CompiledSkill
+from ..skill import CompiledSkill
 
 EPS = 1e-9
 

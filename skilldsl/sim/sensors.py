@@ -14,9 +14,12 @@ GYRO_NOISE = 0.01         # rad/s, Gaussian
 ACCEL_NOISE = 0.05        # m/s^2
 VISION_PERIOD = 0.06      # s
 VISION_CONE_DEG = 120.0   # full horizontal and vertical opening
-# The server's vision noise: distance sigma 0.0965 m per m plus angles 0.1225 deg (here as in
-# the league's description: proportional distance noise, small angle noise).
+# Vision noise, after the server's constants (distance sigma 0.0965, angle sigma 0.1225 deg):
+# the distance error is Gaussian with sigma VISION_DIST_SIGMA / 10 per metre of distance plus a
+# VISION_DIST_FLOOR of 1 cm (proportional distance noise); the angles get VISION_ANGLE_SIGMA_DEG.
 VISION_DIST_SIGMA = 0.0965
+VISION_DIST_PER_M = VISION_DIST_SIGMA / 10   # the sigma per metre actually applied
+VISION_DIST_FLOOR = 0.01                      # m
 VISION_ANGLE_SIGMA_DEG = 0.1225
 
 
@@ -74,7 +77,7 @@ def see(sim, objects: dict[str, np.ndarray], rng: np.random.Generator | None = N
         if abs(az) > half or abs(el) > half:
             continue
         if rng is not None:
-            dist = max(0.0, dist + rng.normal(0, VISION_DIST_SIGMA * dist / 10 + 0.01))
+            dist = max(0.0, dist + rng.normal(0, VISION_DIST_PER_M * dist + VISION_DIST_FLOOR))
             az += math.radians(rng.normal(0, VISION_ANGLE_SIGMA_DEG))
             el += math.radians(rng.normal(0, VISION_ANGLE_SIGMA_DEG))
         out.append(Seen(name, dist, math.degrees(az), math.degrees(el)))

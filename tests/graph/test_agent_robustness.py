@@ -21,10 +21,12 @@ text = st.lists(line, max_size=12).map("\n".join)
 
 @settings(max_examples=150, deadline=None)
 @given(text)
-def test_any_text_gives_diagnostics_not_exceptions(src):
+def test_any_text_gives_diagnostics_not_exceptions(well_formed, src):
     g = load_agent_text(src, "fuzz.agent", base_dir=FIXTURES)
     diags = check(g)
-    assert all(d.code.startswith(("G", "E", "P")) for d in diags)
+    well_formed(diags, src, "fuzz.agent", "GEPW")
+    if not src.strip():
+        assert "G104" in {d.code for d in diags}       # nothing written: no INITIAL
     for fmt in ("dot", "mermaid", "md"):
         render(g, fmt)
     names = list(g.nodes)[:3]
@@ -37,10 +39,17 @@ def test_any_text_gives_diagnostics_not_exceptions(src):
 
 @settings(max_examples=50, deadline=None)
 @given(st.binary(max_size=200))
-def test_binary_files(tmp_path_factory, data):
+def test_binary_files(tmp_path_factory, well_formed, data):
     p = tmp_path_factory.mktemp("bin") / "x.agent"
     p.write_bytes(data)
-    check(load_agent(p))
+    diags = check(load_agent(p))
+    assert any(d.is_error for d in diags)              # no bytes this short make a valid agent
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        assert [d.code for d in diags if d.code == "G002"] == ["G002"]     # reported once, unread
+    else:
+        well_formed(diags, text, str(p), "GEPW")
 
 
 def test_svg_outputs_are_well_formed():

@@ -24,7 +24,7 @@ edits = st.lists(st.tuples(st.sampled_from(["del", "ins", "set"]), st.integers(0
 
 @settings(max_examples=100, deadline=None)
 @given(edits)
-def test_mangled_skl_never_raises(ops):
+def test_mangled_skl_never_raises(well_formed, ops):
     words = list(SKL_WORDS)
     for op, k, tok in ops:
         k %= len(words)
@@ -34,8 +34,10 @@ def test_mangled_skl_never_raises(ops):
             words.insert(k, tok)
         else:
             words[k] = tok
-    mod, sf = load_skl_text(" ".join(words), "m.skl", VALUES)
-    assert all(d.span is None or d.span.line >= 1 for d in mod.diagnostics)
+    text = " ".join(words)
+    mod, sf = load_skl_text(text, "m.skl", VALUES)
+    well_formed(mod.diagnostics, text, "m.skl", "EPWX")
+    assert mod.ok == (not any(d.is_error for d in mod.diagnostics))
     if mod.ok:
         write_skill(sf, mod, VALUES)
         for s in mod.skills.values():
@@ -45,7 +47,7 @@ def test_mangled_skl_never_raises(ops):
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.tuples(st.integers(0, 10_000), st.sampled_from(list("<>/=\"' a1-.&;") + [""])),
                 min_size=1, max_size=4))
-def test_mangled_xml_never_raises(ops):
+def test_mangled_xml_never_raises(well_formed, ops):
     text = list(XML)
     for k, ch in ops:
         k %= len(text)
@@ -53,8 +55,10 @@ def test_mangled_xml_never_raises(ops):
             text.insert(k, ch)
         else:
             del text[k]
-    b, diags = fcp.parse_behavior("".join(text), "m.xml", load_robot("nao", 0))
+    src = "".join(text)
+    b, diags = fcp.parse_behavior(src, "m.xml", load_robot("nao", 0))
     assert all(d.span is not None for d in diags)
+    well_formed(diags, src, "m.xml", "EPWX")
 
 
 OURS = [(FIX / n).read_text().splitlines() for n in ("every_statement.skill", "linear_wave.skill")]

@@ -78,6 +78,17 @@ def test_param_file_values_satisfy_undeclared_parameters():
     assert not p.declared and p.lo <= 12 <= p.hi
 
 
-def test_no_eval_of_user_text():
+def test_no_eval_of_user_text(monkeypatch):
+    import builtins
+
+    def refuse(*a, **k):
+        raise AssertionError("the front end called eval/exec")
+    load_text(HEAD + "setTarget llj3 1\nwait 1\n").skills["A"].compile()   # imports done (they exec)
+    for name in ("eval", "exec"):
+        monkeypatch.setattr(builtins, name, refuse)
     mod = load_text(HEAD + "setTarget llj3 __import__('os')\nwait 1\n")
-    assert not mod.ok
+    assert [(d.code, d.span.line, d.span.column) for d in mod.diagnostics] == [("E002", 3, 16)]
+    # names that mean something to Python are plain parameters here: evaluated by the tree walker
+    mod = load_text("PARAM $__import__ = 7\n" + HEAD + "setTarget llj3 $__import__ * 2\nwait 1\n")
+    assert mod.ok and mod.skills["A"].compile().keyframes[0].targets["llj3"] == 14.0
+    assert diag(HEAD + "setTarget llj3 $__class__\nwait 1\n", "E150").span.column == 16
