@@ -13,7 +13,7 @@ Ours (skilldsl.runtime.Servo + the world's actuators): the target moves at most 
 per cycle (the speed cap, applied to the target, open loop), and a MuJoCo position actuator
 (force = kp (target - q) - kv qdot, clamped at +-10 N m) tracks it, with no Python per step.
 
-Figures, for the profile's servo and the old soft one (kp 40, kv 0.8) beside the ideal:
+Figures, for the profile's servo (and any `--also KP KV`) beside the ideal:
   step 30 deg  : time to come within 1 deg of a 30 deg step, no load (ideal: ~85 ms, speed-capped)
   static error : a knee holding half the body's weight (lever 5 cm: 1.13 N m)
   max load 2deg: the largest static load held within 2 deg
@@ -105,6 +105,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--timestep", type=float, default=None, help="physics step (default: the simulator's)")
     ap.add_argument("--png", default=None, help="write the step responses as a picture")
+    ap.add_argument("--also", nargs=2, type=float, action="append", metavar=("KP", "KV"), default=[],
+                    help="another position servo to compare (repeatable), e.g. --also 500 10")
     a = ap.parse_args(argv)
     from skilldsl.robot import load_robot
     from skilldsl.sim.model import TIMESTEP
@@ -113,8 +115,8 @@ def main(argv=None) -> int:
     rows = [("ideal league motor", "ideal", ctl.kp, ctl.kv, dt),
             (f"ours (kp {ctl.kp:g}, kv {ctl.kv:g})", "ours", ctl.kp, ctl.kv, dt),
             (f"ours at a 0.5 ms step", "ours", ctl.kp, ctl.kv, 0.0005)]
-    if (ctl.kp, ctl.kv) != (40.0, 0.8):
-        rows.append(("old soft servo (kp 40, kv 0.8)", "ours", 40.0, 0.8, dt))
+    for kp, kv in a.also:
+        rows.append((f"position servo kp {kp:g}, kv {kv:g}", "ours", kp, kv, dt))
     print(f"one joint, armature {ctl.armature} kg m^2, timestep {dt * 1000:g} ms, cycle {ctl.cycle * 1000:g} ms, "
           f"cap {ctl.max_speed} rad/s, limit {ctl.max_torque} N m; ideal PD K = {0.5 / ctl.cycle:g}/s")
     print(f"{'':40s} {'30deg step':>11s} {'overshoot':>10s} {'half body':>10s} {'held <2deg':>11s} {'12 N m load':>12s}")

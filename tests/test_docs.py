@@ -233,7 +233,7 @@ def _run_slow_sh(cmd: str) -> tuple[int, str]:
 
 
 def _run(doc: Path, include_slow: bool):
-    ns: dict = {"__name__": "__doc_test__"}
+    ns: dict = {"__name__": "__main__"}       # so that a block's `if __name__ == "__main__":` body runs too
     ran = 0
     for st in steps(doc):
         if st.speed == "skip" or (st.speed == "slow" and not include_slow):

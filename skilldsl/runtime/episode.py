@@ -267,10 +267,29 @@ def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: in
     if ball is not None:
         world.place_ball(ball)
     tr = Trial(world, seed, segments=segments, limit_s=_time_limit(plan, limit_s))
-    res = RunResult()
-    cyc = tr.cycle
+    run = _PlanRun(tr, skills, plan, mi, recover)
+    if start is not None:
+        tr.falls.lying, tr.falls.direction = True, start
+        if recover and run.get_up(start, 0):
+            run.res.recovered += 1
+    run.entries(0)
+    _finish(tr, run.res, run.m0, start, world.ball_home if ball is not None else None, world.ball_position(), record)
+    run.res.wall_seconds = time.perf_counter() - wall0
+    return run.res
 
-    def get_up(direction: str | None, until_k: int) -> bool:
+
+class _PlanRun:
+    """The plan semantics over a Trial: entries in order, get-ups after falls. `entries(i)` plays
+    from entry i; `entries(i, fell=(t, end_k))` resumes entry i just after a fall at time t
+    (the Trial already at that cycle), as run_many does for a seed that fell."""
+
+    def __init__(self, tr: Trial, skills, plan, mi: int, recover: bool):
+        self.tr, self.skills, self.plan, self.mi, self.recover = tr, skills, plan, mi, recover
+        self.res = RunResult()
+        self.m0 = None
+
+    def get_up(self, direction: str | None, until_k: int) -> bool:
+        tr, skills, cyc = self.tr, self.skills, self.tr.cycle
         for _ in range(MAX_GETUPS):
             name = GETUP.get(direction or "front")
             if name not in skills or tr.stopped:
@@ -291,41 +310,43 @@ def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: in
             direction = tr.falls.direction or direction
         return False
 
-    if start is not None:
-        tr.falls.lying, tr.falls.direction = True, start
-        if recover and get_up(start, 0):
-            res.recovered += 1
-    m0 = None
-    for idx, (name, secs) in enumerate(plan):
-        if tr.stopped:
-            break
-        if idx == mi:
-            m0 = (tr.k, len(tr.log))
-        skill = skills[name]
-        end_k = tr.k + cycles_for(secs, cyc)
-        tr.set_skill(skill)
-        while not tr.stopped:
-            n = max(end_k - tr.k, 0 if skill.loop else cycles_to_done(skill, cyc) - tr.player.n)
-            if n <= 0:
-                break
-            fell = tr.play(n, stop_at_fall=True)
-            if fell is None:
-                break
-            res.falls.append(round(fell, 4))
-            if recover and get_up(tr.falls.direction, end_k):
-                res.recovered += 1
-                if tr.k >= end_k:
-                    break
-                tr.set_skill(skill)
+    def entries(self, first: int, fell: tuple[float, int] | None = None) -> None:
+        tr, res, cyc = self.tr, self.res, self.tr.cycle
+        for idx in range(first, len(self.plan)):
+            name, secs = self.plan[idx]
+            skill = self.skills[name]
+            pending = None
+            if fell is not None and idx == first:
+                pending, end_k = fell
             else:
-                if not tr.stopped:
-                    res.stopped_early = True
+                if tr.stopped:
+                    break
+                if idx == self.mi:
+                    self.m0 = (tr.k, len(tr.log))
+                end_k = tr.k + cycles_for(secs, cyc)
+                tr.set_skill(skill)
+            while not tr.stopped or pending is not None:
+                if pending is None:
+                    n = max(end_k - tr.k, 0 if skill.loop else cycles_to_done(skill, cyc) - tr.player.n)
+                    if n <= 0:
+                        break
+                    t_fall = tr.play(n, stop_at_fall=True)
+                    if t_fall is None:
+                        break
+                else:
+                    t_fall, pending = pending, None
+                res.falls.append(round(t_fall, 4))
+                if self.recover and self.get_up(tr.falls.direction, end_k):
+                    res.recovered += 1
+                    if tr.k >= end_k:
+                        break
+                    tr.set_skill(skill)
+                else:
+                    if not tr.stopped:
+                        res.stopped_early = True
+                    break
+            if res.stopped_early:
                 break
-        if res.stopped_early:
-            break
-    _finish(tr, res, m0, start, world.ball_home if ball is not None else None, world.ball_position(), record)
-    res.wall_seconds = time.perf_counter() - wall0
-    return res
 
 
 def _finish(tr: Trial, res: RunResult, m0, start, ball_home, ball_now, record) -> None:
@@ -382,8 +403,10 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
             world.place_ball(ball)
         tr = Trial(world, s, limit_s=lim)
         segs, b, k, needed = [], [], 0, 0
+        tr.entry_poses = []
         for name, secs in plan:
             sk = skills[name]
+            tr.entry_poses.append(tr.desired.copy())
             tr.set_skill(sk)
             n = max(cycles_for(secs, cyc), cycles_to_done(sk, cyc))
             needed += n
@@ -414,8 +437,8 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
         tr, ob = trials[b], obs[b]
         cut, fell = tr._detect(ob, stop_at_fall=True)
         if fell is not None and recover:
-            out.append(run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
-                                limit_s=limit_s))
+            out.append(_resume_after_fall(world, skills, plan, mi, tr, ob, cut, fell, bounds, cmds[b], desired[b],
+                                          snaps[b], home))
             continue
         res = RunResult()
         tr.log = [(ob.head(cut), tr._lying_tmp[:cut], None)]
@@ -434,3 +457,28 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
         res.wall_seconds = wall
         out.append(res)
     return out
+
+
+def _resume_after_fall(world, skills, plan, mi, tr: Trial, ob, cut: int, fell: float, bounds, cmds, desired,
+                       snap, home) -> RunResult:
+    """A seed of run_many that fell at cycle cut-1 (and must get up): put the world and the
+    trial exactly where run_plan would have them at that cycle, then go on as run_plan does."""
+    wall0 = time.perf_counter()
+    j = cut - 1
+    e = max(i for i in range(len(plan)) if bounds[i] <= j)       # the entry playing at the fall
+    world.restore(snap)
+    world.rollout(cmds[None, :cut], [snap])
+    tr.desired = tr.entry_poses[e]
+    tr.set_skill(skills[plan[e][0]])
+    tr.player.n = cut - bounds[e]
+    tr.command = cmds[j]
+    tr.desired = desired[j]
+    tr.k = cut
+    tr.log = [(ob.head(cut), tr._lying_tmp[:cut], None)]
+    run = _PlanRun(tr, skills, plan, mi, True)
+    if mi <= e:
+        run.m0 = (bounds[mi], 0)
+    run.entries(e, fell=(fell, bounds[e] + cycles_for(plan[e][1], tr.cycle)))
+    _finish(tr, run.res, run.m0, None, home, world.ball_position(), False)
+    run.res.wall_seconds = time.perf_counter() - wall0
+    return run.res

@@ -109,3 +109,15 @@ def test_servo_rate_limit_and_clamp_batch_equals_single():
     # the noise of cycle k depends only on (seed, k): any split of the run sees the same draws
     n = sv.noise(9)
     assert np.array_equal(np.concatenate([n.block(0, 300), n.block(300, 17)]), sv.noise(9).block(0, 317))
+
+
+def test_run_many_resumes_seeds_that_fall_exactly_where_run_plan_is(world, skills):
+    """run_many continues a fallen seed from its fall (no second run from the start): every
+    seed's result equals run_plan's, whatever entry it fell in."""
+    sk = dict(skills, Topple=_topple(world.robot))
+    for plan in ([("Stand", 0.5), ("Topple", 4.0), ("WalkFront_S", 2.0)],
+                 [("Stand", 0.3), ("WalkFront_S", 1.0), ("Topple", 3.0)]):
+        many = run_many(world, sk, plan, [0, 1, 2, 3], measure_from=1)
+        assert sum(bool(m.falls) for m in many) >= 2
+        for seed, m in zip((0, 1, 2, 3), many):
+            _same(m, run_plan(world, sk, plan, seed, measure_from=1))
