@@ -37,6 +37,7 @@ GETUP_SLACK = 30.0        # s a get-up may run past its plan entry's end before 
 HARD_LIMIT_S = 600.0      # no run simulates longer than this, whatever its skills' waits say
 TIME_LIMIT_SLACK = 60.0   # a plan may run this much past the sum of its entries (get-ups)
 CHUNK = 50                # cycles per rollout call within a segment (a fall replays at most this)
+BATCH_CHUNK = 125         # the same in run_many (2.5 s: fewer calls; a fall wastes at most this)
 
 
 class PlanError(ValueError):
@@ -383,10 +384,12 @@ def _finish(tr: Trial, res: RunResult, m0, start, ball_home, ball_now, record) -
 
 def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: Sequence[int], *,
              recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
-             nthread: int = 1, limit_s: float | None = None) -> list[RunResult]:
-    """`run_plan` for many seeds with one rollout call for all of them (threads in C when
-    nthread > 1). Each result equals `run_plan(world, skills, plan, seed, ...)`'s: a seed that
-    falls and must get up is re-run through `run_plan` from the start."""
+             limit_s: float | None = None) -> list[RunResult]:
+    """`run_plan` for many seeds of one plan: each result equals `run_plan(world, skills, plan,
+    seed, ...)`'s, bit for bit. The seeds' commands for the whole plan are computed together
+    (the servo's speed cap runs once over every seed's rows), then each seed is rolled out in
+    chunks of BATCH_CHUNK cycles; a seed that falls stops at its fall and, when it must get up,
+    goes on from exactly there as run_plan would."""
     plan, mi = _check_plan(skills, plan, measure_from)
     seeds = [int(s) for s in seeds]
     if len(seeds) <= 1 or any(_uses_scales(skills[n]) for n, _ in plan):
@@ -429,56 +432,64 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
     noise = np.array([t.noise.block(0, C) for t in trials])
     prev = np.array([t.command for t in trials])
     cmds = servo.commands(np.array(desired), prev, noise)
-    obs = world.rollout(cmds, snaps, nthread=nthread)
-    wall = (time.perf_counter() - wall0) / len(seeds)
     home = None if ball is None else np.array(ball[:2], dtype=float)
     out = []
     for b, s in enumerate(seeds):
-        tr, ob = trials[b], obs[b]
-        cut, fell = tr._detect(ob, stop_at_fall=True)
+        t0 = time.perf_counter()
+        tr = trials[b]
+        world.restore(snaps[b])
+        parts, lyings, k, fell = [], [], 0, None
+        while k < C and not tr.unstable:
+            m = min(BATCH_CHUNK, C - k)
+            snap = world.snapshot()
+            ob = world.rollout(cmds[b:b + 1, k:k + m], [snap])[0]
+            c, f = tr._detect(ob, stop_at_fall=True)
+            if c < m:                          # a fall or a blow-up: the world goes back to that cycle
+                world.restore(snap)
+                if c > 0:
+                    world.rollout(cmds[b:b + 1, k:k + c], [snap])
+                ob = ob.head(c)
+            parts.append(ob)
+            lyings.append(tr._lying_tmp[:c])
+            k += c
+            if f is not None:
+                fell = f
+                break
+            if c < m:
+                break
+        ob = _concat(parts)
+        tr.log = [(ob, np.concatenate(lyings), None)]
+        tr.k = k
         if fell is not None and recover:
-            out.append(_resume_after_fall(world, skills, plan, mi, tr, ob, cut, fell, bounds, cmds[b], desired[b],
-                                          snaps[b], home))
-            continue
-        res = RunResult()
-        tr.log = [(ob.head(cut), tr._lying_tmp[:cut], None)]
-        tr.k = cut
-        if fell is not None:
-            res.falls.append(round(fell, 4))
-            res.stopped_early = True
-        elif tr.unstable:
-            pass
-        elif needed > C:
-            tr.time_limited = True
-        started = cut > bounds[mi] if fell is not None else (cut >= bounds[mi])
-        m0 = (bounds[mi], 0) if started else None
-        ball_now = ob.ball_pos[cut - 1] if cut > 0 else trials[b].initial.ball_pos[0]
-        _finish(tr, res, m0, None, home, ball_now, False)
-        res.wall_seconds = wall
+            res = _resume_after_fall(world, skills, plan, mi, tr, k, fell, bounds, cmds[b], desired[b])
+        else:
+            res = RunResult()
+            if fell is not None:
+                res.falls.append(round(fell, 4))
+                res.stopped_early = True
+            elif not tr.unstable and needed > C:
+                tr.time_limited = True
+            started = k > bounds[mi] if fell is not None else (k >= bounds[mi])
+            _finish(tr, res, (bounds[mi], 0) if started else None, None, home, world.ball_position(), False)
+        res.wall_seconds = time.perf_counter() - t0 + (t0 - wall0 if b == 0 else 0.0)
         out.append(res)
     return out
 
 
-def _resume_after_fall(world, skills, plan, mi, tr: Trial, ob, cut: int, fell: float, bounds, cmds, desired,
-                       snap, home) -> RunResult:
-    """A seed of run_many that fell at cycle cut-1 (and must get up): put the world and the
-    trial exactly where run_plan would have them at that cycle, then go on as run_plan does."""
-    wall0 = time.perf_counter()
+def _resume_after_fall(world, skills, plan, mi, tr: Trial, cut: int, fell: float, bounds, cmds, desired) -> RunResult:
+    """A seed of run_many that fell at cycle cut-1 and must get up, the world already at that
+    cycle: put the trial exactly where run_plan would have it, then go on as run_plan does."""
     j = cut - 1
     e = max(i for i in range(len(plan)) if bounds[i] <= j)       # the entry playing at the fall
-    world.restore(snap)
-    world.rollout(cmds[None, :cut], [snap])
     tr.desired = tr.entry_poses[e]
     tr.set_skill(skills[plan[e][0]])
     tr.player.n = cut - bounds[e]
     tr.command = cmds[j]
     tr.desired = desired[j]
-    tr.k = cut
-    tr.log = [(ob.head(cut), tr._lying_tmp[:cut], None)]
     run = _PlanRun(tr, skills, plan, mi, True)
     if mi <= e:
         run.m0 = (bounds[mi], 0)
     run.entries(e, fell=(fell, bounds[e] + cycles_for(plan[e][1], tr.cycle)))
+    home = None if world.ball_home is None else world.ball_home
     _finish(tr, run.res, run.m0, None, home, world.ball_position(), False)
-    run.res.wall_seconds = time.perf_counter() - wall0
     return run.res

@@ -68,7 +68,7 @@ def test_gain_scales_run_per_cycle_and_agree(world, skills):
 
 def test_run_many_equals_run_plan_per_seed(world, skills):
     plan = [("Stand", 0.5), ("Turn_L", 2.0), ("WalkBack_S", 2.0)]
-    many = run_many(world, skills, plan, [5, 6, 7], nthread=2)
+    many = run_many(world, skills, plan, [5, 6, 7])
     for seed, m in zip((5, 6, 7), many):
         _same(m, run_plan(world, skills, plan, seed))
     assert len({round(m.turn_deg, 9) for m in many}) == 3          # the seeds' noise differs

@@ -153,7 +153,7 @@ def test_result_json_has_the_contract_fields(sim, library):
 
 def test_batched_rollout_matches_the_per_cycle_loop(noisy_sim, library):
     plan = [("Stand", 0.3), ("WalkFront_S", 2.0)]
-    batch = noisy_sim.run_batch(library, plan, [0, 1], nthread=2)
+    batch = noisy_sim.run_batch(library, plan, [0, 1])
     for seed, b in zip([0, 1], batch):
         r = noisy_sim.run(library, plan, seed, recover=False)
         assert b.forward_m == pytest.approx(r.forward_m, abs=0.01)
