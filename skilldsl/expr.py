@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from .span import Span
@@ -20,8 +20,46 @@ class EvalError(Exception):
 class Expr:
     span: Span | None
 
+    def children(self) -> tuple["Expr", ...]:
+        """The operands (none for a number or a parameter)."""
+        return ()
+
+    def vars(self) -> Iterator["Var"]:
+        """Every parameter occurrence, left to right: the one traversal of an expression."""
+        stack: list[Expr] = [self]
+        while stack:
+            e = stack.pop()
+            if isinstance(e, Var):
+                yield e
+            stack.extend(reversed(e.children()))
+
     def params(self) -> set[str]:
-        return set()
+        return {v.name for v in self.vars()}
+
+    def bounds(self, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
+        """Bounds of this expression when each parameter ranges over `ranges`; None if unknown.
+
+        The part that is affine in the parameters gets exact bounds (each parameter's
+        coefficients collected, so `2 * $a - $a` is `$a`); only the non-linear parts fall back to
+        interval arithmetic, which may overestimate but never underestimates.
+        """
+        const, lin, rest = _linear_form(self)
+        lo = hi = const
+        for name, coef in lin.items():
+            if coef == 0:
+                continue
+            r = ranges.get(name)
+            if r is None:
+                return None
+            lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
+        for coef, part in rest:
+            if coef == 0:
+                continue
+            r = _interval_arith(part, ranges)
+            if r is None:
+                return None
+            lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
+        return (lo, hi)
 
     def eval(self, env: Mapping[str, float]) -> float:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -46,9 +84,6 @@ class Num(Expr):
 class Var(Expr):
     name: str  # without "$"
 
-    def params(self):
-        return {self.name}
-
     def eval(self, env):
         try:
             return float(env[self.name])
@@ -63,8 +98,8 @@ class Var(Expr):
 class Neg(Expr):
     operand: Expr
 
-    def params(self):
-        return self.operand.params()
+    def children(self):
+        return (self.operand,)
 
     def eval(self, env):
         return -self.operand.eval(env)
@@ -83,8 +118,8 @@ class BinOp(Expr):
     left: Expr
     right: Expr
 
-    def params(self):
-        return self.left.params() | self.right.params()
+    def children(self):
+        return (self.left, self.right)
 
     def eval(self, env):
         a = self.left.eval(env)
@@ -115,3 +150,56 @@ def fmt_number(v: float) -> str:
     if v == int(v) and abs(v) < 1e15:
         return str(int(v))
     return repr(float(v))
+
+
+def _interval_arith(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
+    """Plain interval arithmetic (each occurrence of a parameter ranges on its own); None if unknown."""
+    if isinstance(e, Num):
+        return (e.value, e.value)
+    if isinstance(e, Var):
+        return ranges.get(e.name)
+    if isinstance(e, Neg):
+        r = _interval_arith(e.operand, ranges)
+        return None if r is None else (-r[1], -r[0])
+    if isinstance(e, BinOp):
+        a, b = _interval_arith(e.left, ranges), _interval_arith(e.right, ranges)
+        if a is None or b is None:
+            return None
+        if e.op == "+":
+            return (a[0] + b[0], a[1] + b[1])
+        if e.op == "-":
+            return (a[0] - b[1], a[1] - b[0])
+        if e.op == "/":
+            if b[0] <= 0 <= b[1]:
+                return None
+            b = (1 / b[1], 1 / b[0])
+        p = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
+        return (min(p), max(p))
+    return None
+
+
+def _linear_form(e: Expr) -> tuple[float, dict[str, float], list[tuple[float, Expr]]]:
+    """`e` as constant + sum(coef * $param) + sum(coef * non-linear part)."""
+    if isinstance(e, Num):
+        return e.value, {}, []
+    if isinstance(e, Var):
+        return 0.0, {e.name: 1.0}, []
+    if isinstance(e, Neg):
+        c, lin, rest = _linear_form(e.operand)
+        return -c, {k: -v for k, v in lin.items()}, [(-k, x) for k, x in rest]
+    if isinstance(e, BinOp):
+        a, b = _linear_form(e.left), _linear_form(e.right)
+        if e.op in "+-":
+            s = 1.0 if e.op == "+" else -1.0
+            lin = dict(a[1])
+            for k, v in b[1].items():
+                lin[k] = lin.get(k, 0.0) + s * v
+            return a[0] + s * b[0], lin, a[2] + [(s * k, x) for k, x in b[2]]
+        const_a, const_b = not a[1] and not a[2], not b[1] and not b[2]
+        if e.op == "*" and (const_a or const_b):
+            f, (c, lin, rest) = (a[0], b) if const_a else (b[0], a)
+            return f * c, {k: f * v for k, v in lin.items()}, [(f * k, x) for k, x in rest]
+        if e.op == "/" and const_b and b[0] != 0:
+            f = 1.0 / b[0]
+            return a[0] * f, {k: v * f for k, v in a[1].items()}, [(k * f, x) for k, x in a[2]]
+    return 0.0, {}, [(1.0, e)]

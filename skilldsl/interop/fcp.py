@@ -28,9 +28,9 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from ..diagnostics import Diagnostic, error, has_errors, warning
+from ..expr import Num, fmt_number
 from ..lang import Module, ast
 from ..lang.checker import check
-from ..lang.expr import Num, fmt_number
 from ..robot import RobotProfile, load_robot
 from ..span import Span
 

@@ -36,14 +36,14 @@ from lark import Lark, Token, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
+from ..expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..files import read_source
 from ..lang import Module
 from ..lang import ast
-from ..lang.checker import check, walk_vars
-from ..lang.expr import BinOp, Expr, Neg, Num, Var, fmt_number
+from ..lang.checker import check
 from ..lang.fmt import format_item, format_text
-from ..lang.parser import ExprBuilder, depth_error, readable_terminal, too_deep
 from ..lang.paramfile import read_many
+from ..lang.parser import ExprBuilder, depth_error, readable_terminal, too_deep
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
 from ..span import Span
@@ -617,7 +617,7 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
 
 def _note_vars(sf: SklFile, exprs):
     for e in exprs:
-        for v in walk_vars(e):
+        for v in e.vars():
             sf.vars_used.setdefault(v.name, v.span)
             sf.var_uses.append((v.name, v.span))
 

@@ -24,8 +24,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic, warning
+from ..expr import BinOp, Expr, Neg, Num
 from ..lang import Module, ast
-from ..lang.expr import BinOp, Expr, Neg, Num
 from ..lang.fmt import format_item
 from ..robot import RobotProfile
 from ..span import Span

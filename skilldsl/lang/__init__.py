@@ -18,11 +18,11 @@ from ..files import read_source
 from ..params import ParamSpace
 from ..robot import RobotProfile
 from ..skill import SkillTemplate
+from ..span import Span
 from . import ast
 from .checker import check
 from .paramfile import read_many, unknown_names
 from .parser import parse_text
-from .span import Span
 
 
 @dataclass

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from .expr import Expr
-from .span import Span
+from ..expr import Expr
+from ..span import Span
 
 
 @dataclass

@@ -6,16 +6,16 @@ Every finding is a Diagnostic value; nothing is raised. Codes are listed in docs
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic, did_you_mean, error, warning
+from ..expr import EvalError, Expr, Var
 from ..params import Param, ParamSpace
 from ..robot import GROUPS, ProfileError, RobotProfile, load_robot
 from ..skill import KeyframeTemplate, Op, SkillTemplate
+from ..span import Span
 from . import ast
-from .expr import BinOp, EvalError, Expr, Neg, Num, Var
-from .span import Span
 
 UNITS = ("deg", "s", "m", "")
 WAIT_LONG_S = 10.0     # a keyframe wait longer than this is a warning (W144)
@@ -29,95 +29,6 @@ class CheckResult:
     skills: dict[str, SkillTemplate] = field(default_factory=dict)
     diagnostics: list[Diagnostic] = field(default_factory=list)
     params: ParamSpace = field(default_factory=ParamSpace)
-
-
-def walk_vars(e: Expr) -> Iterator[Var]:
-    if isinstance(e, Var):
-        yield e
-    elif isinstance(e, Neg):
-        yield from walk_vars(e.operand)
-    elif isinstance(e, BinOp):
-        yield from walk_vars(e.left)
-        yield from walk_vars(e.right)
-
-
-def _interval_arith(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
-    """Plain interval arithmetic (each occurrence of a parameter ranges on its own); None if unknown."""
-    if isinstance(e, Num):
-        return (e.value, e.value)
-    if isinstance(e, Var):
-        return ranges.get(e.name)
-    if isinstance(e, Neg):
-        r = _interval_arith(e.operand, ranges)
-        return None if r is None else (-r[1], -r[0])
-    if isinstance(e, BinOp):
-        a, b = _interval_arith(e.left, ranges), _interval_arith(e.right, ranges)
-        if a is None or b is None:
-            return None
-        if e.op == "+":
-            return (a[0] + b[0], a[1] + b[1])
-        if e.op == "-":
-            return (a[0] - b[1], a[1] - b[0])
-        if e.op == "/":
-            if b[0] <= 0 <= b[1]:
-                return None
-            b = (1 / b[1], 1 / b[0])
-        p = [a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]]
-        return (min(p), max(p))
-    return None
-
-
-def _linear_form(e: Expr) -> tuple[float, dict[str, float], list[tuple[float, Expr]]]:
-    """`e` as constant + sum(coef * $param) + sum(coef * non-linear part)."""
-    if isinstance(e, Num):
-        return e.value, {}, []
-    if isinstance(e, Var):
-        return 0.0, {e.name: 1.0}, []
-    if isinstance(e, Neg):
-        c, lin, rest = _linear_form(e.operand)
-        return -c, {k: -v for k, v in lin.items()}, [(-k, x) for k, x in rest]
-    if isinstance(e, BinOp):
-        a, b = _linear_form(e.left), _linear_form(e.right)
-        if e.op in "+-":
-            s = 1.0 if e.op == "+" else -1.0
-            lin = dict(a[1])
-            for k, v in b[1].items():
-                lin[k] = lin.get(k, 0.0) + s * v
-            return a[0] + s * b[0], lin, a[2] + [(s * k, x) for k, x in b[2]]
-        const_a, const_b = not a[1] and not a[2], not b[1] and not b[2]
-        if e.op == "*" and (const_a or const_b):
-            f, (c, lin, rest) = (a[0], b) if const_a else (b[0], a)
-            return f * c, {k: f * v for k, v in lin.items()}, [(f * k, x) for k, x in rest]
-        if e.op == "/" and const_b and b[0] != 0:
-            f = 1.0 / b[0]
-            return a[0] * f, {k: v * f for k, v in a[1].items()}, [(k * f, x) for k, x in a[2]]
-    return 0.0, {}, [(1.0, e)]
-
-
-def interval(e: Expr, ranges: Mapping[str, tuple[float, float]]) -> tuple[float, float] | None:
-    """Bounds of `e` when each parameter ranges over its RANGE; None if unknown.
-
-    The part of `e` that is affine in the parameters gets exact bounds (each parameter's
-    coefficients collected, so `2 * $a - $a` is `$a`); only the non-linear parts fall back to
-    interval arithmetic, which may overestimate but never underestimates.
-    """
-    const, lin, rest = _linear_form(e)
-    lo = hi = const
-    for name, coef in lin.items():
-        if coef == 0:
-            continue
-        r = ranges.get(name)
-        if r is None:
-            return None
-        lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
-    for coef, part in rest:
-        if coef == 0:
-            continue
-        r = _interval_arith(part, ranges)
-        if r is None:
-            return None
-        lo, hi = lo + min(coef * r[0], coef * r[1]), hi + max(coef * r[0], coef * r[1])
-    return (lo, hi)
 
 
 def _strict(e: Expr | None) -> float | None:
@@ -280,7 +191,7 @@ class _Checker:
                                  "a keyframe lasts wait seconds; use a small positive number such as 0.02")
                     elif w is not None:
                         self._check_wait_length(w, st.value.span)
-                    elif (r := interval(st.value, ranges)) is not None and r[1] > WAIT_MAX_S:
+                    elif (r := st.value.bounds(ranges)) is not None and r[1] > WAIT_MAX_S:
                         self.warn("W144", f"over the parameters' RANGE this wait reaches {r[1]:g} s, more "
                                           f"than the {WAIT_MAX_S:g} s a keyframe may last", st.value.span,
                                   "narrow the RANGE")
@@ -324,7 +235,7 @@ class _Checker:
                       "keyframe waits are usually fractions of a second")
 
     def _use(self, e: Expr, scope, usage, unit: str, joint: str | None):
-        for v in walk_vars(e):
+        for v in e.vars():
             self.used.add(v.name)
             if v.name not in scope and v.name not in self.values:
                 self.err("E150", f"parameter ${v.name} is not declared", v.span,
@@ -351,7 +262,7 @@ class _Checker:
                                  f"{j.lo:g}..{j.hi:g}", value.span,
                          f"the robot clamps it to {j.clamp(c):g}; write a value inside the limits")
             return
-        r = interval(value, ranges)
+        r = value.bounds(ranges)
         if r is not None and (r[0] < j.lo or r[1] > j.hi):
             self.warn("W131", f"over the parameters' RANGE this target spans {r[0]:g}..{r[1]:g} deg, "
                               f"beyond {joint}'s limits {j.lo:g}..{j.hi:g}", value.span,

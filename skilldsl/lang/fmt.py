@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..expr import BinOp, Expr, Neg, Num
 from . import ast
-from .expr import BinOp, Expr, Neg, Num
 from .parser import parse_text
 
 

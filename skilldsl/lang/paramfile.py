@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, did_you_mean, error, warning
 from ..files import atomic_write, read_source
-from .span import Span
+from ..span import Span
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _NUMBER = re.compile(r"^[+-]?([0-9]+\.[0-9]*|\.[0-9]+|[0-9]+)([eE][+-]?[0-9]+)?$")
@@ -149,7 +149,7 @@ def unknown_names(values: Mapping[str, float], known: Iterable[str], file: str =
 
 
 def format_toml(values: Mapping[str, float], header: str = "") -> str:
-    from .expr import fmt_number
+    from ..expr import fmt_number
     lines = [f"# {ln}" for ln in header.splitlines()] if header else []
     lines.append("[params]")
     lines += [f"{k} = {fmt_number(float(v)) if float(v) != int(float(v)) else repr(float(v))}" for k, v in values.items()]
@@ -157,7 +157,7 @@ def format_toml(values: Mapping[str, float], header: str = "") -> str:
 
 
 def format_ut(values: Mapping[str, float], header: str = "") -> str:
-    from .expr import fmt_number
+    from ..expr import fmt_number
     lines = [f"# {ln}" for ln in header.splitlines()] if header else []
     lines += [f"{k}\t{fmt_number(float(v))}" for k, v in values.items()]
     return "\n".join(lines) + "\n"

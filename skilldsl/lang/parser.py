@@ -14,10 +14,10 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error
+from ..expr import BinOp, Neg, Num, Var
 from ..resources import grammar_text
+from ..span import Span
 from . import ast
-from .expr import BinOp, Neg, Num, Var
-from .span import Span
 
 KEYWORDS = ("SKILL", "KEYFRAME", "LOOP", "PARAM", "ROBOT", "reset", "setTarget", "increaseTarget",
             "setScale", "wait")

@@ -70,3 +70,13 @@ def test_json_and_arrays(mod):
     assert CompiledSkill.from_json({"name": "X", "loop": True, "keyframes": [k.to_json()]}) == \
         CompiledSkill("X", True, (k,))
     assert CompiledSkill("E", False, ()).joints == () and CompiledSkill("E", False, ()).duration == 0.0
+
+
+def test_one_traversal_of_an_expression():
+    from skilldsl.expr import BinOp, Neg, Num, Var
+    e = BinOp(None, "*", Neg(None, Var(None, "b")), BinOp(None, "+", Var(None, "a"), BinOp(None, "-", Num(None, 1),
+                                                                                          Var(None, "b"))))
+    assert [v.name for v in e.vars()] == ["b", "a", "b"]               # every occurrence, left to right
+    assert e.params() == {"a", "b"} and not e.is_literal and Num(None, 2).is_literal
+    assert Num(None, 1).children() == () and Neg(None, Num(None, 1)).children() == (Num(None, 1),)
+    assert e.bounds({"a": (0, 1), "b": (2, 3)}) is not None and e.bounds({"a": (0, 1)}) is None

@@ -7,7 +7,6 @@ from hypothesis import given, settings, strategies as st
 
 from skilldsl.expr import BinOp, EvalError, Neg, Num, Var
 from skilldsl.lang import load_text
-from skilldsl.lang.checker import interval
 
 RANGES = {"a": (-45.0, 75.0), "b": (0.5, 2.0), "c": (-10.0, -1.0)}
 
@@ -20,8 +19,8 @@ def test_same_parameter_twice_is_not_a_false_w131():
     # the paper's form: 2 * $a - $a is $a, inside rlj5's limits over the RANGE
     text = "PARAM $a = 0 RANGE -45 75\nSKILL A\nKEYFRAME 1\nsetTarget rlj5 (2 * $a - $a)\nwait 0.1\n"
     assert "W131" not in codes(text)
-    assert interval(BinOp(None, "-", BinOp(None, "*", Num(None, 2), Var(None, "a")), Var(None, "a")),
-                    {"a": (-45, 75)}) == (-45, 75)
+    assert BinOp(None, "-", BinOp(None, "*", Num(None, 2), Var(None, "a")), Var(None, "a")).bounds(
+        {"a": (-45, 75)}) == (-45, 75)
 
 
 def test_a_real_excursion_still_warns_with_exact_numbers():
@@ -31,14 +30,14 @@ def test_a_real_excursion_still_warns_with_exact_numbers():
 
 
 def test_cancelling_terms_need_no_range():
-    assert interval(BinOp(None, "-", Var(None, "z"), Var(None, "z")), {}) == (0, 0)
+    assert BinOp(None, "-", Var(None, "z"), Var(None, "z")).bounds({}) == (0, 0)
 
 
 def test_nonlinear_parts_use_interval_arithmetic():
     e = BinOp(None, "+", BinOp(None, "*", Var(None, "a"), Var(None, "b")), Var(None, "a"))
-    lo, hi = interval(e, RANGES)
+    lo, hi = e.bounds(RANGES)
     assert lo <= -45 * 2 - 45 and hi >= 75 * 2 + 75
-    assert interval(BinOp(None, "/", Num(None, 1), Var(None, "a")), RANGES) is None   # 1/0 inside
+    assert BinOp(None, "/", Num(None, 1), Var(None, "a")).bounds(RANGES) is None   # 1/0 inside
 
 
 # -- property: the span contains every sampled value; for affine expressions it equals the range --
@@ -89,7 +88,7 @@ points = st.fixed_dictionaries({n: st.floats(lo, hi) for n, (lo, hi) in RANGES.i
 @settings(max_examples=300, deadline=None)
 @given(_any_tree(), st.lists(points, min_size=1, max_size=20))
 def test_span_contains_every_sampled_value(e, samples):
-    span = interval(e, RANGES)
+    span = e.bounds(RANGES)
     if span is None:
         return
     lo, hi = span
@@ -102,7 +101,7 @@ def test_span_contains_every_sampled_value(e, samples):
 @settings(max_examples=300, deadline=None)
 @given(_affine_tree())
 def test_span_of_an_affine_expression_is_exact(e):
-    span = interval(e, RANGES)
+    span = e.bounds(RANGES)
     assert span is not None
     vals = _values(e, _corners())          # an affine function takes its extremes at the corners
     tol = 1e-9 * max(1.0, *(abs(v) for v in vals))
