@@ -14,10 +14,7 @@ from pathlib import Path
 from ..diagnostics import Severity, render_all
 from ..files import OutputRefused, atomic_write, check_outputs
 from .lang import add_allow_path
-
-
-def _color(stream) -> bool:
-    return hasattr(stream, "isatty") and stream.isatty()
+from .report import use_color
 
 
 def _print_diags(diags, fmt: str, stream=None) -> None:
@@ -25,7 +22,7 @@ def _print_diags(diags, fmt: str, stream=None) -> None:
     if fmt == "json":
         print(render_all(diags, "json"), file=stream)
     elif diags:
-        print(render_all(diags, color=_color(stream)), file=stream)
+        print(render_all(diags, color=use_color(stream)), file=stream)
         print(file=stream)
 
 

@@ -17,16 +17,12 @@ from pathlib import Path
 from ..diagnostics import Diagnostic, Severity, render_all
 from ..files import OutputRefused, check_outputs, write_all
 from .lang import report_warnings, unreadable, unused_param_warnings
-
-
-def _fail(msg: str) -> int:
-    print(f"skilldsl: {msg}", file=sys.stderr)
-    return 2
+from .report import fail, use_color
 
 
 def _report(diags: list[Diagnostic]) -> None:
     if diags:
-        color = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+        color = use_color(sys.stderr)
         print(render_all(diags, color=color), file=sys.stderr)
         print(file=sys.stderr)
 
@@ -42,9 +38,9 @@ def _write(files: list[tuple[str | Path, str]], inputs) -> int | None:
     try:
         write_all(files, inputs)
     except OutputRefused as exc:
-        return _fail(f"{exc}; nothing written")
+        return fail(f"{exc}; nothing written")
     except OSError as exc:
-        return _fail(f"cannot write {exc.filename or ''}: {exc.strerror}; nothing written")
+        return fail(f"cannot write {exc.filename or ''}: {exc.strerror}; nothing written")
     return None
 
 
@@ -53,7 +49,7 @@ def _refused(outputs, inputs) -> int | None:
     try:
         check_outputs([o for o in outputs if o], inputs)
     except OutputRefused as exc:
-        return _fail(f"{exc}; nothing written")
+        return fail(f"{exc}; nothing written")
     return None
 
 
@@ -81,16 +77,16 @@ def cmd_import(args) -> int:
     paths = [Path(p) for p in args.files]
     for p in paths:
         if not p.exists():
-            return _fail(f"{p}: no such file or folder")
+            return fail(f"{p}: no such file or folder")
     skl = [p for p in paths if p.suffix.lower() == ".skl"]
     xml = [p for p in paths if p.is_dir() or p.suffix.lower() == ".xml"]
     other = [p for p in paths if p not in skl and p not in xml]
     if other:
-        return _fail(f"{other[0]}: import reads .skl files (UT Austin Villa) and .xml files or folders (FC Portugal)")
+        return fail(f"{other[0]}: import reads .skl files (UT Austin Villa) and .xml files or folders (FC Portugal)")
     if skl and xml:
-        return _fail("import one kind at a time: .skl files or FC Portugal .xml behaviours")
+        return fail("import one kind at a time: .skl files or FC Portugal .xml behaviours")
     if len(skl) > 1:
-        return _fail("import one .skl file at a time (its REFLECTSKILLs name skills of the same file)")
+        return fail("import one .skl file at a time (its REFLECTSKILLs name skills of the same file)")
     inputs = [*paths, *(args.params or ())]
     if xml:
         from ..interop.fcp import xml_files
@@ -105,10 +101,10 @@ def cmd_import(args) -> int:
     else:
         from ..interop.fcp import import_behaviors, xml_files
         if args.params:
-            return _fail("--params applies to .skl files; FC Portugal behaviours hold plain numbers")
+            return fail("--params applies to .skl files; FC Portugal behaviours hold plain numbers")
         files = xml_files(xml)
         if not files:
-            return _fail(f"no .xml files in {', '.join(map(str, xml))}")
+            return fail(f"no .xml files in {', '.join(map(str, xml))}")
         res = import_behaviors(xml, args.type if args.type is not None else 0)
         source_skills = None
         check_values = None
@@ -142,7 +138,7 @@ def cmd_export(args) -> int:
     from ..lang import load_file
     src = Path(args.file)
     if not src.exists():
-        return _fail(f"{src}: no such file")
+        return fail(f"{src}: no such file")
     inputs = [src, *(args.params or ())]
     if args.to == "skl" and (rc := _refused([args.output, args.params_out], inputs)) is not None:
         return rc
@@ -156,7 +152,7 @@ def cmd_export(args) -> int:
         if missing:
             from ..diagnostics import did_you_mean
             hint = did_you_mean(missing[0], mod.skills) or f"skills: {', '.join(mod.skills)}"
-            return _fail(f"no skill {missing[0]} in {src} ({hint})")
+            return fail(f"no skill {missing[0]} in {src} ({hint})")
     chosen = [mod.skills[s] for s in args.skill] if args.skill else list(mod.skills.values())
     report_warnings(mod.diagnostics + unused_param_warnings(mod, chosen, args.params or ()))
     if args.to == "skl":
@@ -168,7 +164,7 @@ def _export_skl(args, mod) -> int:
     from ..interop.skl_writer import export_skl
     from ..lang.paramfile import format_ut
     if args.skill:
-        return _fail("--skill applies to --to fcp-xml; a .skl export writes the whole file (REFLECTSKILLs "
+        return fail("--skill applies to --to fcp-xml; a .skl export writes the whole file (REFLECTSKILLs "
                      "need their sources)")
     out = export_skl(mod)
     _report(out.diagnostics)
@@ -194,12 +190,12 @@ def _export_skl(args, mod) -> int:
 def _export_fcp(args, mod) -> int:
     from ..interop.fcp import export_fcp
     if not args.output:
-        return _fail("--to fcp-xml needs -o DIR (one <skill>.xml per skill)")
+        return fail("--to fcp-xml needs -o DIR (one <skill>.xml per skill)")
     if args.params_out:
-        return _fail("--params-out applies to --to skl; FC Portugal behaviours hold plain numbers")
+        return fail("--params-out applies to --to skl; FC Portugal behaviours hold plain numbers")
     out_dir = Path(args.output)
     if out_dir.exists() and not out_dir.is_dir():
-        return _fail(f"{out_dir} is not a folder")
+        return fail(f"{out_dir} is not a folder")
     out = export_fcp(mod, args.skill)
     _report(out.diagnostics)
     if (rc := _write([(out_dir / name, text) for name, text in out.files.items()],

@@ -12,6 +12,8 @@ from ..files import BOM, OutputRefused, atomic_write
 from ..lang import Module, expand, load_file, load_text
 from ..lang.fmt import format_text
 from ..lang.paramfile import write_params_toml, write_params_ut
+from .report import fail, use_color
+
 
 # Linters for other file kinds, by suffix: "module:function" taking a path, returning diagnostics.
 # Other parts of the toolkit add theirs here (agent graphs, UT Austin Villa .skl files).
@@ -20,15 +22,6 @@ LINTERS = {
     ".agent": "skilldsl.graph:lint_agent",
     ".skl": "skilldsl.interop.skl:lint_skl",
 }
-
-
-def _color(stream) -> bool:
-    return hasattr(stream, "isatty") and stream.isatty()
-
-
-def _fail_io(msg: str) -> int:
-    print(f"skilldsl: {msg}", file=sys.stderr)
-    return 2
 
 
 # "cannot read" diagnostics of the readers: the file is missing, unreadable or not UTF-8 (exit 2)
@@ -89,7 +82,7 @@ def cmd_lint(args) -> int:
         print(render_all(diags, "json"))
     else:
         if diags:
-            print(render_all(diags, color=_color(sys.stdout)))
+            print(render_all(diags, color=use_color(sys.stdout)))
             print()
         print(f"{checked} file(s) checked: {errors} error(s), {warnings} warning(s)")
     if (problems and not checked) or unreadable(diags):
@@ -102,10 +95,10 @@ def cmd_lint(args) -> int:
 def _load_one(args) -> tuple[Module | None, int]:
     p = Path(args.file)
     if not p.exists():
-        return None, _fail_io(f"{p}: no such file")
+        return None, fail(f"{p}: no such file")
     mod = load_file(p, args.params or ())
     if not mod.ok:
-        print(render_all(mod.diagnostics, color=_color(sys.stderr)), file=sys.stderr)
+        print(render_all(mod.diagnostics, color=use_color(sys.stderr)), file=sys.stderr)
         print(f"{p}: {len(mod.errors)} error(s); nothing compiled", file=sys.stderr)
         return None, 2 if unreadable(mod.diagnostics) else 1
     return mod, 0
@@ -115,7 +108,7 @@ def report_warnings(diags) -> None:
     """Warnings of a file that loaded (a parameter file for other skills, say): said, not fatal."""
     warns = [d for d in diags if d.severity is Severity.WARNING]
     if warns:
-        print(render_all(warns, color=_color(sys.stderr)), file=sys.stderr)
+        print(render_all(warns, color=use_color(sys.stderr)), file=sys.stderr)
         print(file=sys.stderr)
 
 
@@ -168,9 +161,9 @@ def cmd_params(args) -> int:
             else:
                 write_params_ut(args.write, values, header, inputs)
         except OutputRefused as exc:
-            return _fail_io(f"{exc}; nothing written")
+            return fail(f"{exc}; nothing written")
         except OSError as exc:
-            return _fail_io(f"cannot write {args.write}: {exc.strerror}")
+            return fail(f"cannot write {args.write}: {exc.strerror}")
         print(f"wrote {len(space)} parameter(s) to {args.write}", file=sys.stderr)
     if args.format == "json":
         print(json.dumps({"params": space.to_list()}, indent=2))

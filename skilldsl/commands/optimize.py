@@ -8,16 +8,12 @@ import sys
 from pathlib import Path
 
 from .argtypes import SEED, positive, whole
+from .report import fail, use_color
 
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
 TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_side | "
               "turn (deg/s) | kick (ball metres)")
-
-
-def _err(msg: str) -> int:
-    print(f"skilldsl: {msg}", file=sys.stderr)
-    return 2
 
 
 def _add_task_args(p, params_help="parameter file (TOML or UT tab form): starting values"):
@@ -99,20 +95,20 @@ def _load_task(args):
     from ..tasks import make_task
     values, diags = read_many(args.params) if args.params else ({}, [])
     if any(d.severity is Severity.ERROR for d in diags):
-        print(render_all(diags, color=sys.stderr.isatty()), file=sys.stderr)
+        print(render_all(diags, color=use_color(sys.stderr)), file=sys.stderr)
         return None, 1
     if not Path(args.skillfile).exists():
-        return None, _err(f"{args.skillfile}: no such file")
+        return None, fail(f"{args.skillfile}: no such file")
     from .sim import mujoco_problem
     why = mujoco_problem()          # (every simulation would fail: say why once, before any runs)
     if why:
-        return None, _err(why)
+        return None, fail(why)
     task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise)
     diags += tdiags
     if task is not None and args.params:
         diags += _unused_params(args, task)
     if diags:
-        print(render_all(diags, color=sys.stderr.isatty()), file=sys.stderr)
+        print(render_all(diags, color=use_color(sys.stderr)), file=sys.stderr)
     if task is None:
         return None, 1
     return task, None
@@ -182,7 +178,7 @@ def cmd_optimize(args) -> int:
     from ..optimize import Interrupted, RunError, optimize
     from ..optimize.progress import default_progress
     if args.resume and not args.out:
-        return _err("--resume needs --out (the run folder to continue)")
+        return fail("--resume needs --out (the run folder to continue)")
     task, code = _load_task(args)
     if task is None:
         return code
@@ -192,12 +188,12 @@ def cmd_optimize(args) -> int:
     from ..optimize.harness import _OWN_FILES
     for p in [args.skillfile, *(args.params or ())]:     # the run's files must not be its inputs (issue 12)
         if any(same_file(Path(args.out) / n, p) for n in _OWN_FILES):
-            return _err(f"{p} is one of the files the run writes in {args.out}: refusing to overwrite it; "
+            return fail(f"{p} is one of the files the run writes in {args.out}: refusing to overwrite it; "
                         "copy it elsewhere first")
     try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
-        return _err(str(e))
+        return fail(str(e))
     label = f"{args.algo} on {args.task}: {args.skill}, {len(space)} parameters"
     try:
         with handle:
@@ -206,7 +202,7 @@ def cmd_optimize(args) -> int:
                            eval_timeout=args.eval_timeout,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
-        return _err(str(e))
+        return fail(str(e))
     except Interrupted:
         print(f"interrupted; nothing finished is lost. Continue with:\n  {_command_line(args)} --resume",
               file=sys.stderr)
@@ -257,13 +253,13 @@ def cmd_evaluate(args) -> int:
     try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
-        return _err(str(e))
+        return fail(str(e))
     from ..optimize import RunError
     try:
         with handle:
             s = evaluate(task, values, runs=args.runs, seed=args.seed, executor=handle)
     except RunError as e:
-        return _err(str(e))
+        return fail(str(e))
     except Interrupted:
         print("interrupted", file=sys.stderr)
         return 130
@@ -290,21 +286,21 @@ def cmd_compare(args) -> int:
     try:
         configs = parse_configs(args.configs, args.budget, skipped) if args.configs else None
     except ValueError as e:
-        return _err(str(e))
+        return fail(str(e))
     for p, a in skipped:
         print(f"skilldsl: warning: --configs {p}x{a} skipped: one generation needs {p * a} simulations, more "
               f"than the budget {args.budget}", file=sys.stderr)
     try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
-        return _err(str(e))
+        return fail(str(e))
     try:
         with handle:
             res = compare_algorithms(task, task.space(), algos=algos, budget=args.budget, reps=args.reps,
                                      seed=args.seed, out=args.out, executor=handle, popsize=args.popsize,
                                      avg=args.avg, configs=configs, quiet=args.quiet)
     except RunError as e:
-        return _err(str(e))
+        return fail(str(e))
     except KeyboardInterrupt:
         print(f"interrupted; finished runs are kept in {args.out}/ and are reused when you run the same command again",
               file=sys.stderr)

@@ -11,11 +11,7 @@ from pathlib import Path
 from ..diagnostics import Severity, render_all
 from ..sim.model import TIMESTEP
 from .argtypes import SEED, finite, positive, whole
-
-
-def _fail(msg: str, code: int = 2) -> int:
-    print(f"skilldsl: {msg}", file=sys.stderr)
-    return code
+from .report import fail, use_color
 
 
 def _load(args):
@@ -24,27 +20,28 @@ def _load(args):
     from ..sim.load import skills_for_run
     path = Path(args.file)
     if not path.is_file():
-        return None, _fail(f"{path}: no such file")
+        return None, fail(f"{path}: no such file")
     try:
         skills, diags = skills_for_run(path, args.params or (), args.robot_type)
     except ProfileError as exc:
-        return None, _fail(str(exc))
+        return None, fail(str(exc))
     errors = [d for d in diags if d.severity is Severity.ERROR]
     if errors:
         print(render_all(diags), file=sys.stderr)
         return None, 1
     pwarn = [d for d in diags if d.code.startswith("P")]     # parameter files: say what was not used
     if pwarn:
-        print(render_all(pwarn, color=sys.stderr.isatty()), file=sys.stderr)
+        print(render_all(pwarn, color=use_color(sys.stderr)), file=sys.stderr)
     if args.skill is None:
-        own = [n for n in skills if n not in ("Stand", "GetUp_Front", "GetUp_Back")] or list(skills)
+        from ..runtime.episode import SUPPORT_SKILLS
+        own = [n for n in skills if n not in SUPPORT_SKILLS] or list(skills)
         if len(own) != 1:
-            return None, _fail(f"{path} holds several skills; name one with --skill ({', '.join(sorted(skills))})")
+            return None, fail(f"{path} holds several skills; name one with --skill ({', '.join(sorted(skills))})")
         args.skill = own[0]
     if args.skill not in skills:
         from ..diagnostics import did_you_mean
         hint = did_you_mean(args.skill, list(skills))
-        return None, _fail(f"{path}: no skill '{args.skill}'{(' ' + hint) if hint else ''} (skills: {', '.join(sorted(skills))})")
+        return None, fail(f"{path}: no skill '{args.skill}'{(' ' + hint) if hint else ''} (skills: {', '.join(sorted(skills))})")
     return skills, None
 
 
@@ -117,14 +114,14 @@ def cmd_sim(args) -> int:
         return code
     why = mujoco_problem()
     if why:
-        return _fail(why)
+        return fail(why)
     if args.seconds is not None and not (args.seconds > 0 and math.isfinite(args.seconds)):
-        return _fail(f"--seconds must be a positive number, not {args.seconds}")
+        return fail(f"--seconds must be a positive number, not {args.seconds}")
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
     try:
         sim = _simulator(args)
     except _BadOption as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     ball = None
     if args.ball is not None:
         ball = tuple(args.ball)
@@ -132,7 +129,7 @@ def cmd_sim(args) -> int:
     try:
         res = sim.run(skills, plan, args.seed, recover=not args.no_recover, ball=ball, start=start)
     except KeyboardInterrupt:
-        return _fail("interrupted", 130)
+        return fail("interrupted", 130)
     if args.format == "json":
         out = {"skill": args.skill, "seed": args.seed, "robot_type": args.robot_type, "noise": not args.no_noise}
         out.update(res.to_json())
@@ -170,11 +167,11 @@ def _compare_skills(args, which: str):
     from ..sim.load import skills_for_run
     extra = [] if which.lower() in ("seed", "defaults") else [which]
     if extra and not Path(which).is_file():
-        return None, _fail(f"--compare: {which}: no such parameter file (or write 'seed' for the skill's defaults)")
+        return None, fail(f"--compare: {which}: no such parameter file (or write 'seed' for the skill's defaults)")
     try:
         skills, diags = skills_for_run(Path(args.file), list(args.params or ()) + extra, args.robot_type)
     except ProfileError as exc:
-        return None, _fail(str(exc))
+        return None, fail(str(exc))
     if any(d.severity is Severity.ERROR for d in diags):
         print(render_all(diags), file=sys.stderr)
         return None, 1
@@ -194,16 +191,16 @@ def cmd_render(args) -> int:
     out = Path(args.output)
     suffix = out.suffix.lower()
     if suffix not in (".png", ".gif", ".mp4"):
-        return _fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
+        return fail(f"{out}: the output must end in .png (keyframe contact sheet or --at snapshot), .gif or .mp4")
     from ..files import output_conflict
     why = output_conflict(out, [args.file, *(args.params or ())]) or _output_problem(out) or mujoco_problem()
     if why:
-        return _fail(why)
+        return fail(why)
     labels = ("", "")
     pair = None
     if args.compare is not None:
         if suffix == ".png" and args.at is not None:
-            return _fail("--compare draws a contact sheet (.png) or a video (.gif, .mp4), not an --at snapshot")
+            return fail("--compare draws a contact sheet (.png) or a video (.gif, .mp4), not an --at snapshot")
         a, code = _compare_skills(args, args.compare[0])
         if a is None:
             return code
@@ -231,11 +228,11 @@ def cmd_render(args) -> int:
                         ball=ball, compare=pair, labels=labels)
             print(f"wrote {out} ({n} frames{', ' + ' | '.join(labels) + ' side by side' if pair else ''})")
     except (R.RenderError, _BadOption) as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     except OSError as exc:
-        return _fail(f"{out}: cannot write it ({exc.strerror or exc})")
+        return fail(f"{out}: cannot write it ({exc.strerror or exc})")
     except KeyboardInterrupt:
-        return _fail("interrupted", 130)
+        return fail("interrupted", 130)
     return 0
 
 
@@ -245,13 +242,13 @@ def cmd_view(args) -> int:
         return code
     why = mujoco_problem()
     if why:
-        return _fail(why)
+        return fail(why)
     from ..sim import render as R
     plan = _plan(skills, args.skill, args.seconds, args.lead_in)
     try:
         R.view(_simulator(args), skills, plan, args.seed)
     except (R.RenderError, _BadOption) as exc:
-        return _fail(str(exc))
+        return fail(str(exc))
     except KeyboardInterrupt:
         return 130
     return 0
