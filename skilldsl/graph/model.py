@@ -123,10 +123,14 @@ class AgentGraph:
         return self._graph
 
     def successors(self, name: str) -> list[str]:
-        return [b for (a, b) in self.edges if a == name]
+        """The skills `name` has a transition to, in file order."""
+        g = self.graph
+        return list(g.successors(name)) if name in g else []
 
     def predecessors(self, name: str) -> list[str]:
-        return [a for (a, b) in self.edges if b == name]
+        """The skills with a transition to `name`, in file order."""
+        g = self.graph
+        return list(g.predecessors(name)) if name in g else []
 
     def compiled_skills(self) -> dict[str, object]:
         """name -> CompiledSkill (with each node's own values) for every known skill of the agent."""

@@ -33,7 +33,7 @@ def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] 
         return None, diags
     if current == wanted:
         return [current], []
-    path = _bfs(agent, current, wanted)
+    path = _paths_from(agent, current).get(wanted)
     broken = [n for n in path or () if agent.nodes[n].loaded is None]
     if broken:    # an unknown skill, or an alias of a cycle: nothing to run (graph check says why)
         node = agent.nodes[broken[0]]
@@ -41,7 +41,8 @@ def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] 
                             "run 'skilldsl graph check' on the agent", agent.file.source_line(node.span))]
     if path is None:
         node = agent.nodes[wanted]
-        reach = _reachable(agent, current)
+        import networkx as nx
+        reach = nx.descendants(agent.graph, current) | {current}
         hint = (f"from {current} the agent can reach {', '.join(sorted(reach - {current}))}"
                 if len(reach) > 1 else f"{current} has no transition to another skill")
         entered = agent.predecessors(wanted)
@@ -67,55 +68,22 @@ def next_skill(agent: AgentGraph, current: str, wanted: str) -> str:
     return path[1] if len(path) > 1 else path[0]
 
 
-def _succ_table(agent: AgentGraph) -> dict[str, list[str]]:
-    table = getattr(agent, "_succ_cache", None)
-    if table is None or table[0] != len(agent.edges):
-        succ: dict[str, list[str]] = {n: [] for n in agent.nodes}
-        for a, b in agent.edges:
-            succ.setdefault(a, []).append(b)
-        table = (len(agent.edges), succ)
-        agent._succ_cache = table
-    return table[1]
-
-
-def _bfs(agent: AgentGraph, a: str, b: str) -> list[str] | None:
-    succ = _succ_table(agent)
-    parent = {a: None}
-    frontier = [a]
-    while frontier:
-        nxt = []
-        for u in frontier:
-            for v in succ.get(u, ()):
-                if v in parent:
-                    continue
-                parent[v] = u
-                if v == b:
-                    out = [v]
-                    while parent[out[-1]] is not None:
-                        out.append(parent[out[-1]])
-                    return out[::-1]
-                nxt.append(v)
-        frontier = nxt
-    return None
-
-
-def _reachable(agent: AgentGraph, a: str) -> set[str]:
-    succ = _succ_table(agent)
-    seen, stack = {a}, [a]
-    while stack:
-        for v in succ.get(stack.pop(), ()):
-            if v not in seen:
-                seen.add(v)
-                stack.append(v)
-    return seen
+def _paths_from(agent: AgentGraph, a: str) -> dict[str, list[str]]:
+    """Shortest paths from `a` to every skill it reaches. networkx's breadth-first search takes
+    each skill's transitions in insertion (file) order and keeps the first path it finds to a
+    skill: so ties go to the transition written first."""
+    import networkx as nx
+    return nx.single_source_shortest_path(agent.graph, a)
 
 
 def route_table(agent: AgentGraph) -> dict[tuple[str, str], str]:
     """next_skill for every (current, wanted) pair with a route: a lookup table for controllers."""
     table = {}
     for a in agent.nodes:
+        paths = _paths_from(agent, a)
         for b in agent.nodes:
-            path = _bfs(agent, a, b) if a != b else [a]
-            if path:
-                table[(a, b)] = path[1] if len(path) > 1 else a
+            if a == b:
+                table[(a, b)] = a
+            elif b in paths:
+                table[(a, b)] = paths[b][1]
     return table

@@ -139,3 +139,25 @@ def test_decouple_refuses_to_break_a_rule():
     assert not res.ok and res.text is None
     codes = [d.code for d in res.diagnostics]
     assert "G121" in codes and codes[-1] == "G183"
+
+
+@pytest.mark.parametrize("first", ["Walk", "Turn_L"])
+def test_ties_go_to_the_transition_written_first(write_agent, first):
+    other = "Turn_L" if first == "Walk" else "Walk"
+    p = write_agent(f'AGENT T\nUSE "skills.skill"\nINITIAL Stand\nStand -> {first}\nStand -> {other}\n'
+                    f"{other} -> Kick\n{first} -> Kick\nKick -> Turn_R\n")
+    g = load_agent(p)
+    assert route(g, "Stand", "Kick") == ["Stand", first, "Kick"]          # two of length 2: the first edge out
+    assert route(g, "Stand", "Turn_R") == ["Stand", first, "Kick", "Turn_R"]
+    assert route_table(g)[("Stand", "Turn_R")] == first
+    assert g.successors("Stand") == [first, other] and g.predecessors("Kick") == [other, first]
+    assert g.successors("Turn_R") == [] and g.predecessors("Nope") == []
+
+
+def test_routes_follow_the_edges_as_loaded(write_agent):
+    g = load_agent(write_agent('AGENT T\nUSE "skills.skill"\nINITIAL Stand\nStand -> Walk\nWalk -> Kick\n'))
+    assert route(g, "Stand", "Kick") == ["Stand", "Walk", "Kick"]
+    assert find_route(g, "Kick", "Stand")[1][0].hint == "Kick has no transition to another skill"
+    assert find_route(g, "Walk", "Stand")[1][0].hint == "from Walk the agent can reach Kick"
+    assert find_route(g, "Kick", "Walk")[1][0].hint == "Kick has no transition to another skill; " \
+        "Walk is entered only from Stand"
