@@ -15,6 +15,7 @@ COMMAND_MODULES = [
     "graph",      # graph check/render/route, decouple
     "optimize",   # optimize, evaluate, compare-algorithms
     "interop",    # import, export (UT Austin Villa .skl, FC Portugal XML)
+    "seeds",      # seedcheck
 ]
 
 

@@ -31,6 +31,7 @@ from .result import RunResult, measure
 from .servo import Servo
 
 GETUP = {"front": "GetUp_Front", "back": "GetUp_Back"}
+SUPPORT_SKILLS = ("Stand", *GETUP.values())   # what a run uses besides its own skills: the lead-in and recovery
 STAND_AFTER_GETUP = 0.5   # s of Stand after a get-up before the plan resumes
 MAX_GETUPS = 3            # get-up attempts per fall
 GETUP_SLACK = 30.0        # s a get-up may run past its plan entry's end before the run gives up

@@ -9,7 +9,7 @@ from pathlib import Path
 from ..diagnostics import Diagnostic, has_errors
 from ..resources import library_path
 
-SUPPORT = ("Stand", "GetUp_Front", "GetUp_Back")
+from ..runtime.episode import SUPPORT_SKILLS as SUPPORT
 
 
 def compile_file(path: str | Path, params: Iterable[str | Path] = (), robot_type: int = 0):

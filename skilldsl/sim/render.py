@@ -95,16 +95,15 @@ class _Colours:
         self.m.geom_rgba[:] = self.saved
 
 
-KICK_BALL_X, KICK_BALL_Y = 0.18, 0.055     # as the kick task places it (skilldsl.sim.seedcheck)
-
-
 def kick_ball(skill_name: str) -> tuple[float, float] | None:
-    """Where the ball starts for a kick skill (in front of the kicking foot), else None."""
+    """Where the ball starts for a kick skill: where the kick task puts it (in front of the
+    kicking foot, skilldsl.tasks.skills.Kick.ball_for), else None."""
+    from ..tasks.skills import Kick
     low = skill_name.lower()
     if "kick" not in low:
         return None
     right = low.endswith(("_r", "right", "right_leg")) or "_r_" in low
-    return (KICK_BALL_X, -KICK_BALL_Y if right else KICK_BALL_Y)
+    return Kick.ball_for("_R" if right else "_L")
 
 
 def _camera(sim, distance: float = 1.1, azimuth: float = 135.0, elevation: float = -15.0, height: float = 0.25,

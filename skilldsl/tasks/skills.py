@@ -244,9 +244,16 @@ class Kick(SkillTask):
     BALL_X = 0.19           # m ahead of the robot's origin: the toes at ~0.125, a 2 cm gap
     FOOT_Y = 0.077          # m: the foot's lateral offset at the reset pose
 
+    @classmethod
+    def ball_for(cls, skill: str) -> tuple[float, float]:
+        """Where the kick task puts the ball for a kick skill: ahead of the robot, in front of the
+        kicking foot (a name ending in _R: the right foot). The one source of this position (the
+        seed checks and the contact sheets use it too)."""
+        return (cls.BALL_X, -cls.FOOT_Y if skill.endswith("_R") else cls.FOOT_Y)
+
     def ball(self):
-        y = -self.FOOT_Y if self.skill.endswith("_R") else self.FOOT_Y
-        return (float(self.opts.get("ball_x", self.BALL_X)), float(self.opts.get("ball_y", y)))
+        x, y = self.ball_for(self.skill)
+        return (float(self.opts.get("ball_x", x)), float(self.opts.get("ball_y", y)))
 
     def score(self, res):
         if res.ball_displacement is None:

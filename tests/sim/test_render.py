@@ -18,7 +18,9 @@ KICK = str(library_path("skills", "kick.skill"))
 def test_limbs_and_kick_balls_by_name():
     assert [R._limb(b) for b in ("lthigh", "rfoot", "lelbow", "rupperarm", "torso", "head", "lhip1")] == \
         ["leg_left", "leg_right", "arm_left", "arm_right", None, None, "leg_left"]
-    assert R.kick_ball("Kick_L") == (0.18, 0.055) and R.kick_ball("Kick_R") == (0.18, -0.055)
+    from skilldsl.tasks.skills import Kick          # the one source of the kick's ball position
+    x, y = Kick.BALL_X, Kick.FOOT_Y
+    assert R.kick_ball("Kick_L") == (x, y) and R.kick_ball("Kick_R") == (x, -y) and y > 0
     assert R.kick_ball("KICK_RIGHT_LEG")[1] < 0 and R.kick_ball("WalkFront_S") is None
 
 

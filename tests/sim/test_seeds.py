@@ -1,9 +1,9 @@
 """The seed skills meet the issue's criteria over 10 seeded noisy runs (slow: pytest -m slow).
-The same figures: python -m skilldsl.sim.seedcheck (docs/skills.md)."""
+The same figures: skilldsl seedcheck (docs/skills.md)."""
 
 import pytest
 
-from skilldsl.sim.seedcheck import run_checks
+from skilldsl.tasks.seeds import run_checks
 
 SKILLS = ["Stand", "WalkFront_S", "WalkBack_S", "Side_L", "Side_R", "Turn_L", "Turn_R",
           "Kick_L", "Kick_R", "GetUp_Front", "GetUp_Back"]

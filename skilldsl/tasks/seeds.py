@@ -1,14 +1,13 @@
-"""The seed skills' acceptance criteria (issue 3), measured over seeded noisy runs.
+"""The seed skills' acceptance criteria, measured over seeded noisy runs (docs/skills.md).
 
-    python -m skilldsl.sim.seedcheck [--runs 10] [--first-seed 0] [--skill NAME ...] [--robot-type 0] [--format json]
+    skilldsl seedcheck [--runs 10] [--first-seed 0] [--skill NAME ...] [--robot-type 0] [--format json]
 
 prints, per skill, the figures and whether the criterion holds; exit status 0 when all hold,
-1 otherwise. docs/skills.md records what it printed.
+1 otherwise. From Python: `run_checks(names, runs=10, first_seed=0)` -> [Check].
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -17,7 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-KICK_BALL = {"Kick_L": (0.18, 0.055), "Kick_R": (0.18, -0.055)}   # in front of the kicking foot
+from ..runtime import run_many, run_plan
+from .skills import Kick
+
 LOCO_SECONDS = 15.0
 STAND_SECONDS = 30.0
 
@@ -33,19 +34,15 @@ class Check:
         return {"skill": self.skill, "criterion": self.criterion, "passed": self.passed, "figures": self.figures}
 
 
-FIRST_SEED = 0
-
-
-def _seeds(runs):
-    return range(FIRST_SEED, FIRST_SEED + runs)
 
 
 def _r(v, n=3):
     return round(float(v), n)
 
 
-def check_stand(sim, skills, runs):
-    rs = [sim.run(skills, [("Stand", 1.0), ("Stand", STAND_SECONDS)], s, recover=False) for s in _seeds(runs)]
+def check_stand(sim, skills, seeds):
+    runs = len(seeds)
+    rs = run_many(sim, skills, [("Stand", 1.0), ("Stand", STAND_SECONDS)], seeds, recover=False)
     falls = sum(r.fell for r in rs)
     tilt = max(max(r.pitch_peak_deg, r.roll_peak_deg) for r in rs)
     return Check("Stand", "30 s without a fall, torso within 2 deg of level (after a 1 s settle)",
@@ -53,8 +50,8 @@ def check_stand(sim, skills, runs):
                                               "mean_abs_pitch_deg": _r(np.mean([abs(r.pitch_mean_deg) for r in rs]), 2)})
 
 
-def _loco(sim, skills, name, runs):
-    return [sim.run(skills, [("Stand", 0.5), (name, LOCO_SECONDS)], s, recover=False) for s in _seeds(runs)]
+def _loco(sim, skills, name, seeds):
+    return run_many(sim, skills, [("Stand", 0.5), (name, LOCO_SECONDS)], seeds, recover=False)
 
 
 def _common(rs):
@@ -64,8 +61,9 @@ def _common(rs):
                 "flight_fraction": _r(np.mean([r.flight_fraction for r in rs]), 3)}
 
 
-def check_walk(sim, skills, name, runs, sign):
-    rs = _loco(sim, skills, name, runs)
+def check_walk(sim, skills, name, seeds, sign):
+    runs = len(seeds)
+    rs = _loco(sim, skills, name, seeds)
     ok, fig = _common(rs)
     speeds = [sign * r.forward_m / r.measured_seconds for r in ok]
     drift = max((r.lateral_drift_m for r in ok), default=float("nan"))
@@ -78,8 +76,9 @@ def check_walk(sim, skills, name, runs, sign):
     return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m in 9 of 10", bool(passed), fig)
 
 
-def check_side(sim, skills, name, runs, sign):
-    rs = _loco(sim, skills, name, runs)
+def check_side(sim, skills, name, seeds, sign):
+    runs = len(seeds)
+    rs = _loco(sim, skills, name, seeds)
     ok, fig = _common(rs)
     speeds = [sign * r.lateral_m / r.measured_seconds for r in ok]
     fig.update({"side_speed_mps_mean": _r(np.mean(speeds) if speeds else 0), "side_speed_mps_min": _r(min(speeds, default=0)),
@@ -89,8 +88,9 @@ def check_side(sim, skills, name, runs, sign):
     return Check(name, "15 s, >= 0.05 m/s sideways, no fall in 9 of 10", bool(passed), fig)
 
 
-def check_turn(sim, skills, name, runs, sign):
-    rs = _loco(sim, skills, name, runs)
+def check_turn(sim, skills, name, seeds, sign):
+    runs = len(seeds)
+    rs = _loco(sim, skills, name, seeds)
     ok, fig = _common(rs)
     rates = [sign * r.turn_deg / r.measured_seconds for r in ok]
     fig.update({"turn_dps_mean": _r(np.mean(rates) if rates else 0, 1), "turn_dps_min": _r(min(rates, default=0), 1),
@@ -99,23 +99,26 @@ def check_turn(sim, skills, name, runs, sign):
     return Check(name, "15 s, >= 20 deg/s, no fall in 9 of 10", bool(passed), fig)
 
 
-def check_kick(sim, skills, name, runs):
-    rs = [sim.run(skills, [("Stand", 1.0), (name, 4.0)], s, recover=False, ball=KICK_BALL[name]) for s in _seeds(runs)]
+def check_kick(sim, skills, name, seeds):
+    runs = len(seeds)
+    ball = Kick.ball_for(name)
+    rs = run_many(sim, skills, [("Stand", 1.0), (name, 4.0)], seeds, recover=False, ball=ball)
     dist = [float(r.ball_displacement[0]) for r in rs]
     good = sum(d >= 1.5 for d in dist)
     fig = {"runs": runs, "ball_forward_m_mean": _r(np.mean(dist), 2), "ball_forward_m_min": _r(min(dist), 2),
            "ball_lateral_m_mean": _r(np.mean([r.ball_displacement[1] for r in rs]), 2),
-           "runs_1.5m_or_more": good, "kicker_fell": sum(r.fell for r in rs), "ball_start": list(KICK_BALL[name])}
+           "runs_1.5m_or_more": good, "kicker_fell": sum(r.fell for r in rs), "ball_start": list(ball)}
     return Check(name, "from Stand behind the ball, the ball travels >= 1.5 m forward (in 9 of 10)",
                  good >= math.ceil(0.9 * runs), fig)
 
 
-def check_getup(sim, skills, name, runs, lying):
+def check_getup(sim, skills, name, seeds, lying):
+    runs = len(seeds)
     ups = 0
     secs = []
-    for s in _seeds(runs):
+    for s in seeds:
         # one try: the get-up once, then Stand; no second attempt (recover=False)
-        r = sim.run(skills, [(name, 0.0), ("Stand", 2.0)], s, recover=False, start=lying)
+        r = run_plan(sim, skills, [(name, 0.0), ("Stand", 2.0)], s, recover=False, start=lying)
         pos, _ = sim.torso_pose()
         up = not r.falls and pos[2] > 0.8 * sim.robot.standing_torso_z and abs(r.pitch_mean_deg) < 15
         ups += up
@@ -125,24 +128,24 @@ def check_getup(sim, skills, name, runs, lying):
 
 
 def run_checks(names=None, runs=10, robot_type=0, noise=True, progress=None, first_seed=0) -> list[Check]:
-    global FIRST_SEED
-    FIRST_SEED = first_seed
-    from .load import library_skills
-    from .simulator import Simulator
+    """The criteria of `names` (default: every seed skill) on seeds first_seed .. first_seed+runs-1."""
+    from ..sim import Simulator
+    from ..sim.load import library_skills
     sim = Simulator(robot_type=robot_type, noise=noise)
     skills = library_skills(robot_type)
+    seeds = list(range(int(first_seed), int(first_seed) + int(runs)))
     table = {
-        "Stand": lambda: check_stand(sim, skills, runs),
-        "WalkFront_S": lambda: check_walk(sim, skills, "WalkFront_S", runs, 1),
-        "WalkBack_S": lambda: check_walk(sim, skills, "WalkBack_S", runs, -1),
-        "Side_L": lambda: check_side(sim, skills, "Side_L", runs, 1),
-        "Side_R": lambda: check_side(sim, skills, "Side_R", runs, -1),
-        "Turn_L": lambda: check_turn(sim, skills, "Turn_L", runs, 1),
-        "Turn_R": lambda: check_turn(sim, skills, "Turn_R", runs, -1),
-        "Kick_L": lambda: check_kick(sim, skills, "Kick_L", runs),
-        "Kick_R": lambda: check_kick(sim, skills, "Kick_R", runs),
-        "GetUp_Front": lambda: check_getup(sim, skills, "GetUp_Front", runs, "front"),
-        "GetUp_Back": lambda: check_getup(sim, skills, "GetUp_Back", runs, "back"),
+        "Stand": lambda: check_stand(sim, skills, seeds),
+        "WalkFront_S": lambda: check_walk(sim, skills, "WalkFront_S", seeds, 1),
+        "WalkBack_S": lambda: check_walk(sim, skills, "WalkBack_S", seeds, -1),
+        "Side_L": lambda: check_side(sim, skills, "Side_L", seeds, 1),
+        "Side_R": lambda: check_side(sim, skills, "Side_R", seeds, -1),
+        "Turn_L": lambda: check_turn(sim, skills, "Turn_L", seeds, 1),
+        "Turn_R": lambda: check_turn(sim, skills, "Turn_R", seeds, -1),
+        "Kick_L": lambda: check_kick(sim, skills, "Kick_L", seeds),
+        "Kick_R": lambda: check_kick(sim, skills, "Kick_R", seeds),
+        "GetUp_Front": lambda: check_getup(sim, skills, "GetUp_Front", seeds, "front"),
+        "GetUp_Back": lambda: check_getup(sim, skills, "GetUp_Back", seeds, "back"),
     }
     out = []
     for n in names or table:
@@ -162,29 +165,14 @@ def _line(c: Check) -> str:
     return f"{'PASS' if c.passed else 'FAIL'}  {c.skill:<12} {c.criterion}\n      {figs}"
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m skilldsl.sim.seedcheck", description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=10)
-    ap.add_argument("--skill", action="append", metavar="NAME")
-    ap.add_argument("--robot-type", type=int, default=0)
-    ap.add_argument("--first-seed", type=int, default=0, help="seeds first..first+runs-1 (default 0)")
-    ap.add_argument("--no-noise", action="store_true")
-    ap.add_argument("--format", choices=("text", "json"), default="text")
-    a = ap.parse_args(argv)
+def cmd_seedcheck(args) -> int:
     try:
-        checks = run_checks(a.skill, a.runs, a.robot_type, not a.no_noise,
-                            progress=None if a.format == "json" else (lambda c: print(_line(c), flush=True)),
-                            first_seed=a.first_seed)
+        checks = run_checks(args.skill, args.runs, args.robot_type, not args.no_noise,
+                            progress=None if args.format == "json" else (lambda c: print(_line(c), flush=True)),
+                            first_seed=args.first_seed)
     except KeyError as exc:
-        print(f"seedcheck: {exc.args[0]}", file=sys.stderr)
+        print(f"skilldsl seedcheck: {exc.args[0]}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-    if a.format == "json":
+    if args.format == "json":
         print(json.dumps([c.to_json() for c in checks], indent=2))
     return 0 if all(c.passed for c in checks) else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())
