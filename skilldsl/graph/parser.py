@@ -120,28 +120,28 @@ def _expected(names) -> str:
 
 
 def _syntax_error(path: str, lineno: int, line: str, exc) -> Diagnostic:
-    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
+    from lark.exceptions import UnexpectedInput
 
-    col = getattr(exc, "column", None)
-    if not isinstance(col, int) or col < 1:
+    from ..larkerrors import parse_problem
+
+    if not isinstance(exc, UnexpectedInput):  # pragma: no cover - lark raises only these for input errors
         col = len(line.rstrip()) + 1
+        return error("G001", f"syntax error: {exc}", Span(path, lineno, col, lineno, col + 1), None, line)
+    p = parse_problem(exc, line)
+    col = p.column if p.column is not None else len(line.rstrip()) + 1
     hint = None
-    if isinstance(exc, UnexpectedToken):
-        tok = exc.token
-        found = "the end of the line" if tok.type == "$END" else f"'{tok}'"
-        msg = f"unexpected {found}; expected {_expected(exc.expected)}"
-        end = col + max(len(str(tok)), 1) if tok.type != "$END" else col + 1
-    elif isinstance(exc, UnexpectedCharacters):
+    if p.kind == "token":
+        found = "the end of the line" if p.token_type == "$END" else f"'{p.found}'"
+        msg = f"unexpected {found}; expected {_expected(p.expected)}"
+        end = col + max(len(p.found), 1) if p.token_type != "$END" else col + 1
+    elif p.kind == "character":
         msg = f"unexpected character '{line[col - 1] if col - 1 < len(line) else ''}'"
-        allowed = getattr(exc, "allowed", None)
-        if allowed:
-            msg += f"; expected {_expected(allowed)}"
+        if p.expected:
+            msg += f"; expected {_expected(p.expected)}"
         end = col + 1
-    elif isinstance(exc, UnexpectedEOF):
-        msg = f"the line ends too early; expected {_expected(exc.expected)}"
+    else:
+        msg = f"the line ends too early; expected {_expected(p.expected)}"
         end = col + 1
-    else:  # pragma: no cover - lark raises only the above for input errors
-        msg, end = str(exc), col + 1
     first = line.split("#", 1)[0].split()
     if first and first[0].upper() not in {"AGENT", "USE", "INITIAL", "SKILL", "REQUIRE"} and "->" not in line:
         hint = ("a line is one of: AGENT name, USE \"files\" | names, INITIAL skill, "

@@ -33,17 +33,18 @@ from functools import lru_cache
 from pathlib import Path
 
 from lark import Lark, Token, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors, warning
 from ..expr import BinOp, Expr, Neg, Num, Var, fmt_number
 from ..files import read_source
+from ..larkerrors import parse_problem, readable_terminal
 from ..lang import Module
 from ..lang import ast
 from ..lang.checker import check
 from ..lang.fmt import format_item, format_text
 from ..lang.paramfile import read_many
-from ..lang.parser import ExprBuilder, depth_error, readable_terminal, too_deep
+from ..lang.parser import ExprBuilder, LineBuilder, depth_error, line_parser, syntax_error, too_deep
 from ..resources import grammar_text
 from ..robot import RobotProfile, load_robot
 from ..span import Span
@@ -160,7 +161,9 @@ def _chunks(text: str) -> tuple[list[_Chunk], list[tuple[int, str]]]:
 # ---------------------------------------------------------------------------------------------
 # One item -> (kind, payload)
 
-class _Build(ExprBuilder):
+class SklBuilder(ExprBuilder):
+    """Parse tree of one .skl statement -> (kind, payload, span) with spans in file coordinates."""
+
     def __init__(self, tx: _Text, base: int, chunk: str, diags: list):
         super().__init__()
         self.tx, self.base, self.chunk, self.diags = tx, base, chunk, diags
@@ -274,14 +277,15 @@ def _readable(term: str) -> str:
 
 
 def _syntax_error(exc: UnexpectedInput, tx: _Text, base: int, chunk: str) -> Diagnostic:
-    if isinstance(exc, UnexpectedCharacters):
-        off = base + exc.pos_in_stream
+    p = parse_problem(exc, chunk)
+    if p.kind == "character":
+        off = base + p.offset
         sp = tx.span(off, off + 1)
         return error("X001", f"unexpected character '{tx.text[off]}'", sp,
                      "names are letters, digits and '_'; parameters start with '$'; comments with '#'",
                      tx.line(sp.line))
-    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
-        exp = sorted({_readable(t) for t in exc.expected if not t.startswith("__")})
+    if p.at_end:
+        exp = p.expected_words(_readable)
         off = base + len(chunk.rstrip())
         sp = tx.span(off - 1, off)
         word = chunk.split()[0] if chunk.split() else ""
@@ -289,19 +293,18 @@ def _syntax_error(exc: UnexpectedInput, tx: _Text, base: int, chunk: str) -> Dia
             return error("X003", f"'{word}' is missing its closing 'end'", sp,
                          "close every statement with 'end'", tx.line(sp.line))
         return error("X002", f"'{word}' ends too early: expected {', '.join(exp[:8])}", sp, None, tx.line(sp.line))
-    tok = exc.token
-    off = base + tok.start_pos
-    sp = tx.span(off, off + len(str(tok)))
-    if tok.start_pos == 0 or (tok.type == "NAME" and not chunk[:tok.start_pos].strip()):
-        hint = did_you_mean(str(tok), KEYWORDS) or f"a statement starts with one of: {', '.join(STATEMENTS)}"
-        return error("X004", f"unknown statement '{tok}'", sp, hint, tx.line(sp.line))
-    exp = sorted({_readable(t) for t in exc.expected if not t.startswith("__")} or {"?"})
+    off = base + p.offset
+    sp = tx.span(off, off + len(p.found))
+    if p.offset == 0 or (p.token_type == "NAME" and not chunk[:p.offset].strip()):
+        hint = did_you_mean(p.found, KEYWORDS) or f"a statement starts with one of: {', '.join(STATEMENTS)}"
+        return error("X004", f"unknown statement '{p.found}'", sp, hint, tx.line(sp.line))
+    exp = p.expected_words(_readable) or ["?"]
     hint = None
-    if tok.type == "NAME" and str(tok).lower() == "end":
+    if p.token_type == "NAME" and p.found.lower() == "end":
         hint = "keywords are case-sensitive: write 'end'"
-    elif _is_keyword(str(tok)):
+    elif _is_keyword(p.found):
         hint = "the statement before it is missing its 'end'?"
-    return error("X002", f"unexpected '{tok}': expected {', '.join(exp[:8])}", sp, hint, tx.line(sp.line))
+    return error("X002", f"unexpected '{p.found}': expected {', '.join(exp[:8])}", sp, hint, tx.line(sp.line))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -437,18 +440,17 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
     def annotation(off: int, body: str):
         """'# @skilldsl <our language>'."""
         nonlocal pending_kf, state_annotated
-        from ..lang.parser import _Build as _LineBuild, _lark as _line_lark, _syntax_error as _line_error
         line, col = tx.pos(off)
         start = tx.line(line).find(ANNOTATION, col - 1) + len(ANNOTATION) + 1
         raw = " " * start + body      # parsed where it stands, so that spans point into the .skl
         try:
-            parsed = _line_lark().parse(raw)
+            parsed = line_parser().parse(raw)
             if too_deep(parsed):
                 diags.append(depth_error("E005", file, line, tx.line(line), col))
                 return
-            item = _LineBuild(file, line).transform(parsed)
+            item = LineBuilder(file, line).transform(parsed)
         except UnexpectedInput as exc:
-            d = _line_error(exc, file, line, raw)
+            d = syntax_error(exc, file, line, raw)
             diags.append(error("X020", f"in a {ANNOTATION} comment: {d.message}", d.span, d.hint, tx.line(line)))
             return
         except VisitError as exc:
@@ -514,7 +516,7 @@ def parse_skl(text: str, file: str = "<skl>") -> SklFile:
                 diags.append(depth_error("E005", file, line, tx.line(line), col))
                 last_line = tx.pos(chunk.end)[0]
                 continue
-            kind, payload, span = _Build(tx, chunk.start, raw, diags).transform(parsed)
+            kind, payload, span = SklBuilder(tx, chunk.start, raw, diags).transform(parsed)
         except UnexpectedInput as exc:
             diags.append(_syntax_error(exc, tx, chunk.start, raw))
             last_line = tx.pos(chunk.end)[0]

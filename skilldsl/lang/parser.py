@@ -11,10 +11,12 @@ import math
 from functools import lru_cache
 
 from lark import Lark, Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.exceptions import UnexpectedInput, VisitError
 
 from ..diagnostics import Diagnostic, did_you_mean, error
 from ..expr import BinOp, Neg, Num, Var
+from ..larkerrors import parse_problem
+from ..larkerrors import readable_terminal as _readable_terminal
 from ..resources import grammar_text
 from ..span import Span
 from . import ast
@@ -29,23 +31,14 @@ _READABLE = {"NAME": "a name", "VAR": "a $parameter", "NUMBER": "a number", "INT
 
 
 @lru_cache(maxsize=1)
-def _lark() -> Lark:
+def line_parser() -> Lark:
+    """The parser of one line of a skill file (also used for .skl annotation comments)."""
     return Lark(grammar_text("skill"), parser="lalr", propagate_positions=True, maybe_placeholders=True)
 
 
-def readable_terminal(term: str, lark: Lark | None = None, names: dict[str, str] | None = None) -> str:
-    """How a grammar terminal reads in a message ("a name", "'end'") for `lark`'s grammar."""
-    names = _READABLE if names is None else names
-    if term in names:
-        return names[term]
-    try:
-        pat = (lark or _lark()).get_terminal(term).pattern
-    except KeyError:
-        return term
-    if pat.type == "str":
-        return f"'{pat.value}'"
-    return term.lower()
-
+def readable_terminal(term: str) -> str:
+    """How a terminal of the skill grammar reads in a message ("a name", "'end'")."""
+    return _readable_terminal(term, line_parser(), _READABLE)
 
 
 MAX_DEPTH = 100    # levels of nesting in one line's parse tree (an expression): deeper is E005
@@ -108,7 +101,7 @@ class ExprBuilder(Transformer):
     add, sub, mul, div = _bin("+"), _bin("-"), _bin("*"), _bin("/")
 
 
-class _Build(ExprBuilder):
+class LineBuilder(ExprBuilder):
     """Parse tree of one line -> (kind, payload) item with spans in file coordinates."""
 
     def __init__(self, file: str, line: int):
@@ -206,29 +199,29 @@ class _Build(ExprBuilder):
         return ("stmt", ast.Statement("wait", self._span(meta), value=children[0]))
 
 
-def _syntax_error(exc: UnexpectedInput, file: str, lineno: int, text: str) -> Diagnostic:
-    col = getattr(exc, "column", 1) or 1
-    if isinstance(exc, UnexpectedCharacters):
+def syntax_error(exc: UnexpectedInput, file: str, lineno: int, text: str) -> Diagnostic:
+    """The E001/E002/E003 diagnostic for a lark error on line `lineno` (its text `text`)."""
+    p = parse_problem(exc, text)
+    col = p.column or 1
+    if p.kind == "character":
         ch = text[col - 1] if 0 < col <= len(text) else "?"
         return error("E001", f"unexpected character '{ch}'", Span(file, lineno, col, lineno, col + 1),
                      "names are letters, digits and '_'; parameters start with '$'; comments with '#'", text)
-    if isinstance(exc, UnexpectedEOF):
-        exp = sorted({readable_terminal(t) for t in exc.expected})
+    if p.kind == "eof":
+        exp = p.expected_words(readable_terminal, anonymous=True)
         end = len(text.rstrip()) + 1
         return error("E002", "this line ends too early", Span(file, lineno, end),
                      f"expected {', '.join(exp[:6])}", text)
-    assert isinstance(exc, UnexpectedToken)
-    tok = exc.token
-    if tok.type == "$END":
+    if p.at_end:
         col = len(text.split("#", 1)[0].rstrip()) + 1
-    exp = sorted({readable_terminal(t) for t in exc.expected if not t.startswith("__")} or {"?"})
+    exp = p.expected_words(readable_terminal) or ["?"]
     first = text.split("#", 1)[0].split()
-    if tok.type == "NAME" and first and col == text.index(first[0]) + 1:
-        hint = did_you_mean(str(tok), KEYWORDS) or f"a line starts with one of: {', '.join(KEYWORDS)}"
-        return error("E003", f"unknown statement '{tok}'", Span(file, lineno, col, lineno, col + len(str(tok))),
+    if p.token_type == "NAME" and first and col == text.index(first[0]) + 1:
+        hint = did_you_mean(p.found, KEYWORDS) or f"a line starts with one of: {', '.join(KEYWORDS)}"
+        return error("E003", f"unknown statement '{p.found}'", Span(file, lineno, col, lineno, col + len(p.found)),
                      hint, text)
-    width = len(str(tok)) if tok.type != "$END" else 1
-    what = "the line ends too early" if tok.type == "$END" else f"unexpected '{tok}'"
+    width = len(p.found) if not p.at_end else 1
+    what = "the line ends too early" if p.at_end else f"unexpected '{p.found}'"
     return error("E002", f"{what}: expected {', '.join(exp[:8])}",
                  Span(file, lineno, col, lineno, col + width), None, text)
 
@@ -237,7 +230,7 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
     """The syntax tree of a skill file and the syntax/structure diagnostics found."""
     tree = ast.SkillFile(path=file, text=text)
     diags: list[Diagnostic] = []
-    lark = _lark()
+    lark = line_parser()
     skill: ast.SkillDecl | None = None
     frame: ast.KeyframeDecl | None = None
     loop_in_frame = None   # (span, line) of a LOOP after the current keyframe's head
@@ -253,9 +246,9 @@ def parse_text(text: str, file: str = "<text>") -> tuple[ast.SkillFile, list[Dia
                     diags.append(depth_error("E005", file, lineno, raw, col))
                     tree.lines.append(ast.Line(lineno, ("error", raw.rstrip()), None))
                     continue
-                item = _Build(file, lineno).transform(parsed)
+                item = LineBuilder(file, lineno).transform(parsed)
             except UnexpectedInput as exc:
-                diags.append(_syntax_error(exc, file, lineno, raw))
+                diags.append(syntax_error(exc, file, lineno, raw))
                 tree.lines.append(ast.Line(lineno, ("error", raw.rstrip()), None))
                 continue
             except VisitError as exc:  # a number too large for a float, say
