@@ -57,7 +57,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
     # open-loop replay of our run's own commands through rollout: the physics of the walk
     # without the controller (the per-cycle executor records them)
     sim.reset(0)
-    ex = sim.executor()
+    ex = sim.cycle_runner()
     ex.set_skill(skills["WalkFront_S"])
     cmds = []
     for _ in range(int(round(seconds / ex.cycle))):
@@ -103,7 +103,7 @@ def profile(seconds: float = 15.0) -> None:
     """MuJoCo's own timers over a walk (per-cycle path, so the world's data holds them): the share
     of a step spent in position (kinematics, collision), constraint (solver) and the integrator;
     contacts and solver iterations per step; for each timestep and solver setting."""
-    from skilldsl.runtime import Executor
+    from skilldsl.runtime import CycleRunner
     skills = library_skills(0, ("Stand", "WalkFront_S"))
     T = mujoco.mjtTimer
     print(f"{'setting':34s} {'ms/15s':>8s} {'position':>9s} {'collision':>9s} {'solver':>7s} {'advance':>8s} "
@@ -115,7 +115,7 @@ def profile(seconds: float = 15.0) -> None:
             for k, v in opt.items():
                 setattr(sim.model.opt, k, v)
             sim.reset(0)
-            ex = Executor(sim, 0)
+            ex = CycleRunner(sim, 0)
             ex.set_skill(skills["WalkFront_S"])
             ncon, nit = [], []
             t0 = time.perf_counter()

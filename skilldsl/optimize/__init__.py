@@ -6,7 +6,8 @@ the harness that runs them on tasks with a budget, averaging, seeds, checkpoints
 
 from .algorithms import ALGORITHMS, PAPER_CONFIGS, Algorithm, make_algorithm
 from .executors import ExecutorHandle, SerialExecutor, make_executor
-from .harness import Interrupted, RunError, RunResult, derive_seed, evaluate, optimize, stats
+from .harness import Interrupted, OptimizationResult, RunError, derive_seed, evaluate, optimize, stats
 
 __all__ = ["ALGORITHMS", "PAPER_CONFIGS", "Algorithm", "make_algorithm", "ExecutorHandle", "SerialExecutor",
-           "make_executor", "Interrupted", "RunError", "RunResult", "derive_seed", "evaluate", "optimize", "stats"]
+           "make_executor", "Interrupted", "OptimizationResult", "RunError", "derive_seed", "evaluate", "optimize",
+           "stats"]

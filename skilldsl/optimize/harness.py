@@ -415,7 +415,10 @@ def verdict(final: dict, max_fall_rate: float = 0.1, seed: dict | None = None) -
 # The run
 
 @dataclass
-class RunResult:
+class OptimizationResult:
+    """What optimize() returns: the run folder, its summary, the answer (name -> value) and the
+    learning curve; `interrupted` where it stopped early (Ctrl-C, a broken executor: its checkpoint
+    resumes it)."""
     out: Path | None
     summary: dict
     params: dict
@@ -811,7 +814,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              avg: int = 5, seed: int = 0, executor: ExecutorHandle | None = None, workers: int | None = None,
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
-             write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT) -> RunResult:
+             write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT) -> OptimizationResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
     (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
@@ -901,7 +904,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         summary["seed_fitness"] = {**seed_eval, **task.extra_summary(seed_eval["mean"])}
     if meta:
         summary.update(meta)
-    result = RunResult(outdir, summary, answer, state["curve"], interrupted)
+    result = OptimizationResult(outdir, summary, answer, state["curve"], interrupted)
     if outdir is not None:
         from .outputs import write_outputs
         write_outputs(outdir, result, space, write_params=write_params)

@@ -7,12 +7,12 @@ from .result import RunResult
 from .servo import CommandNoise, Servo
 from .episode import PlanError, Trial, run_many, run_plan
 
-__all__ = ["Executor", "CycleState", "KeyframePlayer", "FallDetector", "torso_angles", "RunResult", "Servo",
+__all__ = ["CycleRunner", "CycleState", "KeyframePlayer", "FallDetector", "torso_angles", "RunResult", "Servo",
            "CommandNoise", "PlanError", "Trial", "run_plan", "run_many"]
 
 
 def __getattr__(name):
-    if name in ("Executor", "CycleState"):
+    if name in ("CycleRunner", "CycleState"):
         from . import executor
         return getattr(executor, name)
     raise AttributeError(name)

@@ -1,10 +1,10 @@
-"""The per-cycle executor: one 20 ms control cycle per `step()`, for code that watches the robot
+"""The per-cycle runner: one 20 ms control cycle per `step()`, for code that watches the robot
 as it goes (rendering, the viewer, interactive use). It is a `Trial` (skilldsl.runtime.episode)
 played one cycle at a time: the same servo model, noise and fall detector as every other path.
 
     sim = Simulator(robot_type=0)
     sim.reset(seed=1)
-    ex = Executor(sim, seed=1)
+    ex = CycleRunner(sim, seed=1)
     ex.set_skill(skills["WalkFront_S"])
     for _ in range(250):
         state = ex.step()            # one cycle: targets -> servos -> physics (nstep physics steps)
@@ -37,7 +37,9 @@ class CycleState:
     unstable: bool = False         # the physics produced NaN / diverged
 
 
-class Executor:
+class CycleRunner:
+    """A Trial played one control cycle per `step()` (not a concurrent.futures executor)."""
+
     def __init__(self, world, seed: int = 0):
         self.world = world
         self.trial = Trial(world, seed, segments=False)

@@ -1,6 +1,6 @@
 """Keyframe timing: which joint targets a compiled skill commands at each control cycle.
 
-Pure numbers, no simulator. The semantics (docs/simulator.md, "Executor"):
+Pure numbers, no simulator. The semantics (docs/simulator.md, "Runs"):
 
 - A skill starts at cycle 0 with keyframe 1. Keyframe k starts at the sum of the waits before
   it and lasts `wait` seconds; a cycle at time t (seconds since the skill started) belongs to

@@ -260,7 +260,7 @@ def _run_frames(sim, skills, plan, seed, fps, width, height, at: float | None = 
     sim.reset(seed)
     if ball is not None:
         sim.place_ball(ball)
-    ex = sim.executor()
+    ex = sim.cycle_runner()
     frames: list[np.ndarray] = []
     infos: list[FrameInfo] = []
     every = max(1, int(round(1.0 / (fps * ex.cycle))))
@@ -393,7 +393,7 @@ def view(sim, skills, plan, seed) -> None:
         raise RenderError("skilldsl view needs a display (DISPLAY is not set); use skilldsl render for files")
     import mujoco.viewer
     sim.reset(seed)
-    ex = sim.executor()
+    ex = sim.cycle_runner()
     try:
         with mujoco.viewer.launch_passive(sim.model, sim.data) as v:
             for name, secs in plan:

@@ -329,7 +329,7 @@ class Simulator:
         from ..runtime.episode import run_many
         return run_many(self, skills, plan, seeds, **kw)
 
-    def executor(self, seed: int = 0):
-        """A per-cycle `skilldsl.runtime.Executor` on this world."""
-        from ..runtime.executor import Executor
-        return Executor(self, seed)
+    def cycle_runner(self, seed: int = 0):
+        """A per-cycle `skilldsl.runtime.CycleRunner` on this world."""
+        from ..runtime.executor import CycleRunner
+        return CycleRunner(self, seed)

@@ -66,7 +66,7 @@ def test_noise_is_seeded(noisy_sim, sim, library):
 def test_servo_speed_cap_and_torque_limit(sim):
     jump = skill_from_frames(ROBOT, "Jump", [{"set": {"laj1": 90}, "wait": 0.2}])
     sim.reset(0)
-    ex = sim.executor()
+    ex = sim.cycle_runner()
     ex.set_skill(jump)
     i = sim.joint_names.index("laj1")
     before = ex.command[i]
@@ -78,7 +78,7 @@ def test_servo_speed_cap_and_torque_limit(sim):
 def test_set_scale_changes_gains_until_the_skill_ends(sim):
     sk = skill_from_frames(ROBOT, "Stiff", [{"set": FLAT, "scale": {"llj3": 2.0}, "wait": 0.04}])
     sim.reset(0)
-    ex = sim.executor()
+    ex = sim.cycle_runner()
     ex.set_skill(sk)
     ex.step()
     a = sim.model.actuator("llj3")
