@@ -16,6 +16,14 @@ class EvalError(Exception):
         self.span = span
 
 
+class UnboundParameter(EvalError):
+    """A parameter with no value in the environment an expression is evaluated in."""
+
+    def __init__(self, name: str, span: Span | None):
+        super().__init__(f"parameter ${name} has no value", span)
+        self.name = name
+
+
 @dataclass(frozen=True)
 class Expr:
     span: Span | None
@@ -88,7 +96,7 @@ class Var(Expr):
         try:
             return float(env[self.name])
         except KeyError:
-            raise EvalError(f"parameter ${self.name} has no value", self.span) from None
+            raise UnboundParameter(self.name, self.span) from None
 
     def __str__(self) -> str:
         return f"${self.name}"

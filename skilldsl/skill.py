@@ -110,8 +110,11 @@ class SkillTemplate:
     span: object = None
     extra: dict = field(default_factory=dict)  # e.g. IK statements kept for exporters
 
-    def compile(self, values: Mapping[str, float] | np.ndarray | None = None, *, clamp: bool = True) -> CompiledSkill:
-        """Plain numbers for one parameter vector (array in `self.params` order) or mapping."""
+    def compile(self, values: Mapping[str, float] | np.ndarray | None = None, *, clamp: bool = True,
+                on_clamp=None) -> CompiledSkill:
+        """Plain numbers for one parameter vector (array in `self.params` order) or mapping (the
+        defaults where None). `on_clamp(op, wanted, got)` is told of every target the joint limits
+        clamp (the checker's warnings)."""
         if values is None:
             env = dict(zip(self.params.names, self.params.defaults))
         elif isinstance(values, Mapping):
@@ -119,7 +122,7 @@ class SkillTemplate:
             env.update({k.lstrip("$"): float(v) for k, v in values.items()})
         else:
             env = self.params.mapping(values)
-        return self._compile_env(env, clamp)
+        return self._compile_env(env, clamp, on_clamp)
 
     def _compile_env(self, env: Mapping[str, float], clamp: bool, on_clamp=None) -> CompiledSkill:
         """`on_clamp(op, wanted, got)` is told of every target the joint limits clamp."""

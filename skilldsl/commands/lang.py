@@ -42,10 +42,7 @@ def _linter(suffix: str):
     if spec is None:
         return None
     mod, fn = spec.split(":")
-    try:
-        return getattr(importlib.import_module(mod), fn)
-    except (ImportError, AttributeError):
-        return None
+    return getattr(importlib.import_module(mod), fn)    # a module that fails to import is a bug: it says so
 
 
 def lint_paths(paths, params=(), allow=()) -> tuple[list[Diagnostic], int, list[str]]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump
-from .load import library_skills, load_agent, load_agent_text
+from .load import library_skill_files, load_agent, load_agent_text
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode
 from .parser import AgentFile, parse_agent_text
 from .routing import NoRoute, find_route, next_skill, route, route_table
@@ -31,5 +31,5 @@ def is_agent_file(path: str | Path) -> bool:
 
 
 __all__ = ["AgentGraph", "AgentFile", "Edge", "LoadedSkill", "SkillNode", "NoRoute", "DEFAULT_MAX_JUMP_DEG",
-           "check", "find_route", "is_agent_file", "library_skills", "lint_agent", "load_agent",
+           "check", "find_route", "is_agent_file", "library_skill_files", "lint_agent", "load_agent",
            "load_agent_text", "next_skill", "parse_agent_text", "pose_jump", "route", "route_table"]

@@ -181,7 +181,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
         hint = did_you_mean(nm, known)
         if hint is None:
             try:
-                in_library = nm in library_skills()
+                in_library = nm in library_skill_files()
             except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
                 in_library = False
             if in_library:
@@ -287,7 +287,7 @@ def _library_index(root: str) -> dict[str, tuple[str, LoadedSkill]]:
     return index
 
 
-def library_skills() -> dict[str, str]:
+def library_skill_files() -> dict[str, str]:
     """Skill names of the standard library (library/skills/) -> the file defining each."""
     from ..resources import library_path
     return {n: f for n, (f, _) in _library_index(str(library_path("skills"))).items()}

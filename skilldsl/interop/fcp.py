@@ -30,7 +30,7 @@ from xml.sax.saxutils import quoteattr
 from ..diagnostics import Diagnostic, error, has_errors, warning
 from ..expr import Num, fmt_number
 from ..lang import Module, ast
-from ..lang.checker import check
+from ..lang.checker import check_tree
 from ..robot import RobotProfile, load_robot
 from ..span import Span
 
@@ -254,7 +254,7 @@ def load_behavior(path: str | Path, robot_type: int = 0) -> Module:
     b, diags = parse_behavior(text, str(p), robot)
     if has_errors(diags):
         return Module(str(p), None, diagnostics=diags, robot=robot)
-    res = check(_tree([b], robot, text, str(p)), None, robot)
+    res = check_tree(_tree([b], robot, text, str(p)), None, robot)
     for tpl in res.skills.values():
         tpl.extra["format"] = "fcp-xml"
         tpl.extra["fcp"] = {"description": b.description, "auto_head": b.auto_head}
@@ -305,7 +305,7 @@ def import_behaviors(paths: Iterable[str | Path], robot_type: int = 0) -> Import
                                Span(str(f), 1, 1), "rename one of the files"))
             continue
         names[b.name] = str(f)
-        res = check(_tree([b], robot, text, str(f)), None, robot)
+        res = check_tree(_tree([b], robot, text, str(f)), None, robot)
         diags += res.diagnostics
         behaviors.append(b)
     if has_errors(diags):

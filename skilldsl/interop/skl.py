@@ -41,7 +41,7 @@ from ..files import read_source
 from ..larkerrors import parse_problem, readable_terminal
 from ..lang import Module
 from ..lang import ast
-from ..lang.checker import check
+from ..lang.checker import check_tree
 from ..lang.fmt import format_item, format_text
 from ..lang.paramfile import read_many
 from ..lang.parser import ExprBuilder, LineBuilder, depth_error, line_parser, syntax_error, too_deep
@@ -650,11 +650,8 @@ def load_skl_text(text: str, file: str = "<skl>", values: Mapping[str, float] | 
                                hint or ("give the parameter files with --params P.txt (later files override earlier ones)"
                                         if not params_given else "add a line 'name<TAB>value' to a parameter file"),
                                tx.line(span.line)))
-    res = check(sf.tree, values, _robot_for(robot_type))
-    # our checker's "not declared" duplicates X030 for .skl files
+    res = check_tree(sf.tree, values, _robot_for(robot_type), reported=missing)   # X030 says it, not E150
     for d in res.diagnostics:
-        if d.code == "E150" and any(f"${n} " in d.message for n in missing):
-            continue
         if d.code == "E130":   # UT's agent clamps a target beyond the limits; so do we: a warning here
             d = warning("X130", d.message, d.span, "the joint stops at its limit, and our compiler clamps the "
                                                    "target to it; import writes the clamped value", d.source_line)

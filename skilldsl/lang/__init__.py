@@ -20,7 +20,7 @@ from ..robot import RobotProfile
 from ..skill import SkillTemplate
 from ..span import Span
 from . import ast
-from .checker import check
+from .checker import check_tree
 from .paramfile import read_many, unknown_names
 from .parser import parse_text
 
@@ -56,7 +56,7 @@ class Module:
 def load_text(text: str, file: str = "<text>", values: Mapping[str, float] | None = None,
               robot: RobotProfile | None = None) -> Module:
     tree, diags = parse_text(text, file)
-    res = check(tree, values, robot)
+    res = check_tree(tree, values, robot)
     return Module(file, tree, res.skills, diags + res.diagnostics, res.params, res.robot)
 
 
@@ -95,4 +95,4 @@ def expand(paths: Iterable[str | Path], suffixes: tuple[str, ...]) -> list[Path]
     return out
 
 
-__all__ = ["Module", "load_text", "load_file", "load_paths", "expand", "parse_text", "check"]
+__all__ = ["Module", "load_text", "load_file", "load_paths", "expand", "parse_text", "check_tree"]

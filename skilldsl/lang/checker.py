@@ -6,11 +6,11 @@ Every finding is a Diagnostic value; nothing is raised. Codes are listed in docs
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic, did_you_mean, error, warning
-from ..expr import EvalError, Expr, Var
+from ..expr import EvalError, Expr, UnboundParameter, Var
 from ..params import Param, ParamSpace
 from ..robot import GROUPS, ProfileError, RobotProfile, load_robot
 from ..skill import KeyframeTemplate, Op, SkillTemplate
@@ -52,8 +52,10 @@ def _const(e: Expr | None) -> float | None:
 
 
 class _Checker:
-    def __init__(self, tree: ast.SkillFile, values: Mapping[str, float], robot: RobotProfile | None):
+    def __init__(self, tree: ast.SkillFile, values: Mapping[str, float], robot: RobotProfile | None,
+                 reported: Collection[str] = ()):
         self.tree = tree
+        self.reported = frozenset(reported)
         self.values = {k.lstrip("$"): float(v) for k, v in (values or {}).items()}
         self.diags: list[Diagnostic] = []
         self.robot = robot or self._robot()
@@ -238,6 +240,8 @@ class _Checker:
         for v in e.vars():
             self.used.add(v.name)
             if v.name not in scope and v.name not in self.values:
+                if v.name in self.reported:      # the caller has said it is missing
+                    continue
                 self.err("E150", f"parameter ${v.name} is not declared", v.span,
                          did_you_mean(v.name, list(scope)) and f"{did_you_mean(v.name, list(scope))} "
                          f"(or declare: PARAM ${v.name} = <default>)" or
@@ -324,10 +328,11 @@ class _Checker:
                                   f"{j.lo:g}..{j.hi:g}: clamped to {got:g}", op.value.span)
 
         try:
-            compiled = tpl._compile_env(dict(zip(tpl.params.names, tpl.params.defaults)), True, on_clamp)
+            compiled = tpl.compile(clamp=True, on_clamp=on_clamp)
+        except UnboundParameter:    # an undeclared parameter: reported already (E150)
+            return
         except EvalError as exc:
-            if "has no value" not in str(exc):   # an undeclared parameter is reported already
-                self.err("E160", f"{exc} at the parameters' defaults", exc.span)
+            self.err("E160", f"{exc} at the parameters' defaults", exc.span)
             return
         except (IndexError, KeyError):
             return  # an unresolved name already reported
@@ -407,7 +412,8 @@ class _Checker:
         return tpl
 
 
-def check(tree: ast.SkillFile, values: Mapping[str, float] | None = None,
-          robot: RobotProfile | None = None) -> CheckResult:
-    """Check `tree`; `values` are parameter values from parameter files (override defaults)."""
-    return _Checker(tree, values or {}, robot).run()
+def check_tree(tree: ast.SkillFile, values: Mapping[str, float] | None = None,
+               robot: RobotProfile | None = None, *, reported: Collection[str] = ()) -> CheckResult:
+    """Check `tree`; `values` are parameter values from parameter files (override defaults).
+    `reported`: parameter names the caller reports as missing itself (no E150 for them)."""
+    return _Checker(tree, values or {}, robot, reported).run()
