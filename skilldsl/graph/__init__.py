@@ -16,7 +16,8 @@ from pathlib import Path
 from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump
 from .load import library_skill_files, load_agent, load_agent_text
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode
-from .parser import AgentFile, parse_agent_text
+from .ast import AgentFile
+from .parser import parse_agent_text
 from .routing import NoRoute, find_route, next_skill, route, route_table
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors
 from .model import AgentGraph
-from .parser import Alias, EdgeStmt, Initial, Require, Use, AgentDecl
+from .ast import AgentDecl, Alias, EdgeStmt, Initial, Require, Use
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _KEYWORDS = {"AGENT", "USE", "INITIAL", "SKILL", "WITH", "REQUIRE", "FROM", "ONLY_VIA", "ANYTIME", "AT_END"}

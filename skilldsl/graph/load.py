@@ -15,7 +15,8 @@ from ..diagnostics import did_you_mean, error, warning
 from ..files import read_source
 from ..span import Span
 from .model import AgentGraph, Edge, LoadedSkill, SkillNode
-from .parser import AgentDecl, Alias, EdgeStmt, Initial, Require, Use, parse_agent_text
+from .ast import AgentDecl, Alias, EdgeStmt, Initial, Require, Use
+from .parser import parse_agent_text
 
 
 MAX_GLOB_ENTRIES = 10_000     # files and folders one USE glob may visit

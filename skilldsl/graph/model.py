@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..span import Span
-from .parser import AgentFile, Require
+from .ast import AgentFile, Require
 
 
 @dataclass

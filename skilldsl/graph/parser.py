@@ -1,4 +1,4 @@
-"""The agent language's parser: text -> plain dataclasses with source spans.
+"""The agent language's parser: text -> the dataclasses of graph/ast.py, with source spans.
 
 The grammar (grammar/agent.lark) describes one line; this module applies it line by line so a
 syntax error on one line is reported (G001) and the other lines are still read. Nothing here
@@ -8,93 +8,13 @@ list what went wrong.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import cached_property, lru_cache
+from functools import lru_cache
+
+from lark import Transformer
 
 from ..diagnostics import Diagnostic, error
 from ..span import Span
-
-
-@dataclass(frozen=True)
-class Name:
-    text: str
-    span: Span
-
-    def __str__(self) -> str:
-        return self.text
-
-
-@dataclass(frozen=True)
-class AgentDecl:
-    name: Name
-    span: Span
-
-
-@dataclass(frozen=True)
-class UseItem:
-    kind: str          # "path": a file or glob, relative to the agent file | "name": a library skill
-    value: str
-    span: Span
-
-
-@dataclass(frozen=True)
-class Use:
-    items: tuple[UseItem, ...]
-    span: Span
-
-
-@dataclass(frozen=True)
-class Initial:
-    name: Name
-    span: Span
-
-
-@dataclass(frozen=True)
-class Alias:
-    """`SKILL name = template WITH "params"`, or `SKILL name WITH "params"` for a loaded skill."""
-    name: Name
-    template: Name | None
-    params: str | None
-    params_span: Span | None
-    span: Span
-
-
-@dataclass(frozen=True)
-class EdgeStmt:
-    src: Name
-    both: bool                 # "<->"
-    targets: tuple[Name, ...]
-    anytime: bool
-    span: Span
-
-
-@dataclass(frozen=True)
-class Require:
-    kind: str                  # "from" | "only_via"
-    skill: Name
-    allowed: tuple[Name, ...]
-    span: Span
-
-
-Statement = AgentDecl | Use | Initial | Alias | EdgeStmt | Require
-
-
-@dataclass
-class AgentFile:
-    path: str
-    text: str
-    statements: list = field(default_factory=list)
-    diagnostics: list[Diagnostic] = field(default_factory=list)
-
-    @cached_property
-    def lines(self) -> list[str]:
-        return self.text.splitlines()      # once: a diagnostic per line must not split the text again
-
-    def source_line(self, span: Span | None) -> str | None:
-        if span is None:
-            return None
-        lines = self.lines
-        return lines[span.line - 1] if 0 < span.line <= len(lines) else None
+from .ast import AgentDecl, AgentFile, Alias, EdgeStmt, Initial, Name, Require, Use, UseItem
 
 
 @lru_cache(maxsize=1)
@@ -164,57 +84,70 @@ def parse_agent_text(text: str, path: str = "<agent>") -> AgentFile:
         except LarkError as exc:
             out.diagnostics.append(_syntax_error(path, lineno, line, exc))
             continue
-        if not tree.children:
-            continue
-        out.statements.append(_build(tree.children[0], path, lineno, line))
+        stmt = _LineBuilder(path, lineno, line).transform(tree)
+        if stmt is not None:
+            out.statements.append(stmt)
     return out
 
 
-def _build(node, path: str, lineno: int, line: str):
-    def span_of(tok) -> Span:
-        return _tok_span(path, lineno, tok)
+class _LineBuilder(Transformer):
+    """One line's parse tree -> its statement (None for a blank line), spans in file coordinates."""
 
-    def name(tok) -> Name:
-        return Name(str(tok), span_of(tok))
+    def __init__(self, path: str, lineno: int, line: str):
+        super().__init__()
+        self.path, self.lineno = path, lineno
+        stripped = line.split("#", 1)[0].rstrip()
+        first = len(line) - len(line.lstrip()) + 1
+        self.whole = Span(path, lineno, first, lineno, len(stripped) + 1)
 
-    stripped = line.split("#", 1)[0].rstrip()
-    first = len(line) - len(line.lstrip()) + 1
-    whole = Span(path, lineno, first, lineno, len(stripped) + 1)
-    kind = node.data
-    ch = node.children
-    if kind == "agent":
-        return AgentDecl(name(ch[0]), whole)
-    if kind == "use":
-        items = []
-        for it in ch:
-            tok = it.children[0]
-            if it.data == "use_path":
-                items.append(UseItem("path", str(tok)[1:-1], span_of(tok)))
-            else:
-                items.append(UseItem("name", str(tok), span_of(tok)))
-        return Use(tuple(items), whole)
-    if kind == "initial":
-        return Initial(name(ch[0]), whole)
-    if kind == "alias":
-        nm = name(ch[0])
-        template = None
-        params = params_span = None
+    def _name(self, tok) -> Name:
+        return Name(str(tok), _tok_span(self.path, self.lineno, tok))
+
+    def start(self, ch):
+        return ch[0] if ch else None
+
+    def agent(self, ch):
+        return AgentDecl(self._name(ch[0]), self.whole)
+
+    def use_path(self, ch):
+        return UseItem("path", str(ch[0])[1:-1], _tok_span(self.path, self.lineno, ch[0]))
+
+    def use_name(self, ch):
+        return UseItem("name", str(ch[0]), _tok_span(self.path, self.lineno, ch[0]))
+
+    def use(self, ch):
+        return Use(tuple(ch), self.whole)
+
+    def initial(self, ch):
+        return Initial(self._name(ch[0]), self.whole)
+
+    def alias(self, ch):
+        template = params = params_span = None
         for tok in ch[1:]:
             if tok.type == "NAME":
-                template = name(tok)
+                template = self._name(tok)
             else:
-                params, params_span = str(tok)[1:-1], span_of(tok)
-        return Alias(nm, template, params, params_span, whole)
-    if kind == "edge":
-        src = name(ch[0])
-        both = str(ch[1]) == "<->"
-        targets = tuple(name(t) for t in ch[2].children)
-        anytime = False
-        for opt in ch[3:]:
-            anytime = opt.data == "anytime"
-        return EdgeStmt(src, both, targets, anytime, whole)
-    if kind == "require_from":
-        return Require("from", name(ch[0]), tuple(name(t) for t in ch[1].children), whole)
-    if kind == "require_only_via":
-        return Require("only_via", name(ch[0]), (name(ch[1]),), whole)
-    raise AssertionError(f"unhandled statement {kind}")  # pragma: no cover - grammar and builder agree
+                params, params_span = str(tok)[1:-1], _tok_span(self.path, self.lineno, tok)
+        return Alias(self._name(ch[0]), template, params, params_span, self.whole)
+
+    def names(self, ch):
+        return tuple(self._name(t) for t in ch)
+
+    def anytime(self, ch):
+        return True
+
+    def at_end(self, ch):
+        return False
+
+    def edge(self, ch):
+        src, arrow, targets, *options = ch
+        return EdgeStmt(self._name(src), str(arrow) == "<->", targets, options[-1] if options else False, self.whole)
+
+    def require_from(self, ch):
+        return Require("from", self._name(ch[0]), ch[1], self.whole)
+
+    def require_only_via(self, ch):
+        return Require("only_via", self._name(ch[0]), (self._name(ch[1]),), self.whole)
+
+
+__all__ = ["parse_agent_text"]
