@@ -29,7 +29,8 @@ from ..lang import Module, ast
 from ..lang.fmt import format_item
 from ..robot import RobotProfile
 from ..span import Span
-from .skl import ANNOTATION, IK_COMMENT, IK_PARAM, UT_CYCLE, load_skl_text, param_text, ut_value
+from .skl import load_skl_text, param_text
+from .skl_reader import ANNOTATION, IK_COMMENT, IK_PARAM, UT_CYCLE, ut_value
 
 PAIRS_PER_LINE = 6
 

@@ -40,9 +40,10 @@ def test_one_check_per_front_end():
     import skilldsl.lang as lang
     assert hasattr(lang, "check_tree") and not hasattr(lang, "check") and graph.check.__module__ == "skilldsl.graph.checks"
     assert hasattr(graph, "library_skill_files") and not hasattr(graph, "library_skills")
-    from skilldsl.interop import skl
+    from skilldsl.interop import skl_reader
     from skilldsl.lang import parser
-    assert parser.LineBuilder is not skl.SklBuilder and not hasattr(parser, "_Build") and not hasattr(skl, "_Build")
+    assert parser.LineBuilder is not skl_reader.SklBuilder and not hasattr(parser, "_Build")
+    assert not hasattr(skl_reader, "_Build")
 
 
 def test_an_unbound_parameter_is_a_typed_error():

@@ -3,7 +3,8 @@
 import pytest
 
 from skilldsl.diagnostics import Severity
-from skilldsl.interop.skl import load_skl, load_skl_text, parse_skl, skl_to_skill
+from skilldsl.interop.skl import load_skl, load_skl_text, skl_to_skill
+from skilldsl.interop.skl_reader import parse_skl
 from skilldsl.robot import load_robot
 
 
