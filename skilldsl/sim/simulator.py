@@ -100,6 +100,7 @@ class Simulator:
         self._nstate = mujoco.mj_stateSize(m, self._spec)
         self._scratch: list = []
         self._stale = False
+        self._ctrl_is_joints = bool(m.nu == len(self.act_ids) and np.array_equal(self.act_ids, np.arange(m.nu)))
         self.rng = np.random.default_rng(0)
         self.ball_home: np.ndarray | None = None
         self.reset(0)
@@ -275,9 +276,12 @@ class Simulator:
         out = []
         for b0 in range(0, B, per_call):
             nb = min(per_call, B - b0)
-            ctrl = np.zeros((nb, C, m.nu))
-            ctrl[:, :, self.act_ids] = commands[b0:b0 + nb]
-            ctrl = np.repeat(ctrl, self.nstep, axis=1)
+            if self._ctrl_is_joints:
+                ctrl = np.repeat(commands[b0:b0 + nb], self.nstep, axis=1)
+            else:
+                ctrl = np.zeros((nb, C, m.nu))
+                ctrl[:, :, self.act_ids] = commands[b0:b0 + nb]
+                ctrl = np.repeat(ctrl, self.nstep, axis=1)
             init = np.array([s.state for s in starts[b0:b0 + nb]])
             warm = np.array([s.warmstart for s in starts[b0:b0 + nb]])
             data = self._d if B == 1 else self._datas(min(nthread, nb))
