@@ -138,11 +138,13 @@ def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> l
     # rebased, the new agent reads the original's files from its own folder: allowed for this check
     allow = (*agent.allow, *([rebase[0]] if rebase is not None else []))
     after = load_agent_text(new_text, agent.path, base_dir=base, skills=None, allow=allow)
+    # the new skill's WITH file: where the rewritten agent names it (its G004 is expected)
+    new_file = {st.params_span for st in after.file.statements if isinstance(st, Alias) and st.params == params_with}
     out = []
     for d in check(after, max_jump=None):
         if not d.is_error or (d.code, d.message) in before:
             continue
-        if d.code == "G004" and params_with in d.message.replace(os.sep, "/"):
+        if d.code == "G004" and d.span in new_file:
             continue
         out.append(d)
     if out:
