@@ -34,7 +34,7 @@ def _task():
 def _steps_per_eval(task, space) -> int:
     from skilldsl.tasks.skills import _CACHE
     task.evaluate(space.mapping(space.defaults), 0)
-    sim = _CACHE[task._key][0]
+    sim = _CACHE[task._key].sim
     return int(round(sim.data.time / sim.timestep)), sim
 
 

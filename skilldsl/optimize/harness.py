@@ -182,14 +182,9 @@ def _evaluate_one(task, values, seed, time_limit):
     try:
         with _wall_limit(time_limit):
             ev = task.evaluate(values, seed)
-        f = float(ev.fitness) if not isinstance(ev, (int, float)) else float(ev)
-        info = dict(getattr(ev, "info", {}) or {})
+        f, info, err = _score(task, ev)
         if time_limit and time.perf_counter() - t0 > time_limit:
-            timed_out = True
-        elif not math.isfinite(f):
-            err = f"non-finite fitness ({f})"
-        elif abs(f) > getattr(task, "blowup", 1e6):
-            err = f"simulation blew up (fitness {f:.3g})"
+            timed_out, err = True, None
     except EvaluationTimeout:
         timed_out = True
         f = float("nan")

@@ -59,9 +59,9 @@ def cycles_for(seconds: float, cycle: float) -> int:
 
 def cycles_to_done(skill, cycle: float) -> int:
     """Cycles a one-shot skill takes to play all its keyframes (0 for a LOOP skill)."""
-    if skill.loop or not skill.keyframes:
+    if skill.loop:
         return 0
-    return cycles_for(sum(k.wait for k in skill.keyframes) - EPS, cycle) if sum(k.wait for k in skill.keyframes) > EPS else 0
+    return cycles_for(sum(k.wait for k in skill.keyframes) - EPS, cycle)
 
 
 def _uses_scales(skill) -> bool:
@@ -131,28 +131,7 @@ class Trial:
         cmds = self.servo.commands(desired, self.command, self.noise.block(self.k, n))
         scaled = bool(np.any(scales != 1.0))
         if self.segments and not scaled and not self._scaled:
-            # chunks of at most CHUNK cycles: a fall is replayed from its chunk's start only
-            parts, lyings = [], []
-            cut, fell = 0, None
-            while cut < n:
-                m = min(CHUNK, n - cut)
-                snap = w.snapshot()
-                ob = w.rollout(cmds[None, cut:cut + m], [snap])[0]
-                c, f = self._detect(ob, stop_at_fall)
-                if c < m:
-                    w.restore(snap)
-                    if c > 0:
-                        w.rollout(cmds[None, cut:cut + c], [snap])
-                    ob = ob.head(c)
-                parts.append(ob)
-                lyings.append(self._lying_tmp)
-                if f is not None and fell is None:
-                    fell = f
-                cut += c
-                if c < m:
-                    break
-            ob = _concat(parts)
-            ob_lying = np.concatenate(lyings)
+            ob, ob_lying, cut, fell = self._roll(cmds, CHUNK, stop_at_fall)
         else:
             parts, lyings = [], []
             cut, fell = n, None
@@ -161,12 +140,12 @@ class Trial:
                     w.set_gain_scales(scales[i])
                     self._scaled = bool(np.any(scales[i] != 1.0))
                 o = w.step_cycle(cmds[i])
-                c, f = self._detect(o, stop_at_fall)
+                c, f, lying = self._detect(o, stop_at_fall)
                 if c == 0:                     # the physics blew up in this cycle: drop it
                     cut = i
                     break
                 parts.append(o)
-                lyings.append(self._lying_tmp)
+                lyings.append(lying)
                 if f is not None and fell is None:
                     fell = f
                 if f is not None and stop_at_fall:
@@ -185,23 +164,48 @@ class Trial:
             self.time_limited = True
         return fell
 
-    def _detect(self, ob, stop_at_fall: bool) -> tuple[int, float | None]:
-        """(cycles to keep, time of the first fall or None) of a segment's observations; sets
-        `unstable` when the physics blew up (the cycle that did is dropped)."""
-        n = len(ob)
+    def _roll(self, cmds: np.ndarray, chunk: int, stop_at_fall: bool):
+        """Roll `cmds` (cycles, joints) out from the world's state in chunks of `chunk` cycles.
+        At a fall (when asked to stop there) or a blow-up the world is put back at its chunk's
+        start and rolled to that cycle. Returns (observations, lying per cycle, cycles played,
+        time of the first fall or None)."""
+        w = self.world
+        n = len(cmds)
+        parts, lyings = [], []
+        cut, fell = 0, None
+        while cut < n:
+            m = min(chunk, n - cut)
+            snap = w.snapshot()
+            ob = w.rollout(cmds[None, cut:cut + m], [snap])[0]
+            c, f, lying = self._detect(ob, stop_at_fall)
+            if c < m:
+                w.restore(snap)
+                if c > 0:
+                    w.rollout(cmds[None, cut:cut + c], [snap])
+                ob = ob.head(c)
+            parts.append(ob)
+            lyings.append(lying)
+            if f is not None and fell is None:
+                fell = f
+            cut += c
+            if c < m or (f is not None and stop_at_fall):
+                break
+        return _concat(parts), np.concatenate(lyings), cut, fell
+
+    def _detect(self, ob, stop_at_fall: bool) -> tuple[int, float | None, np.ndarray]:
+        """(cycles to keep, time of the first fall or None, lying per kept cycle) of a segment's
+        observations; sets `unstable` when the physics blew up (the cycle that did is dropped)."""
         bad = np.nonzero(ob.unstable)[0]
-        end = int(bad[0]) if len(bad) else n
+        end = int(bad[0]) if len(bad) else len(ob)
         yaw, pitch, roll = angles_from_quat(ob.torso_quat[:end])
         first, lying = self.falls.scan(ob.time[:end], ob.torso_pos[:end, 2], pitch, roll,
                                        nose_down_from_quat(ob.torso_quat[:end]), stop_at_fall=stop_at_fall)
+        t_fall = None if first is None else float(ob.time[first])
         if first is not None and stop_at_fall:
-            self._lying_tmp = lying
-            return first + 1, float(ob.time[first])
-        self._lying_tmp = lying
+            return first + 1, t_fall, lying
         if len(bad):
             self.unstable = True
-            return end, None if first is None else float(ob.time[first])
-        return n, None if first is None else float(ob.time[first])
+        return end, t_fall, lying
 
     # -- what happened -----------------------------------------------------------------------------
     def history(self) -> dict:
@@ -324,7 +328,7 @@ class _PlanRun:
                 if tr.stopped:
                     break
                 if idx == self.mi:
-                    self.m0 = (tr.k, len(tr.log))
+                    self.m0 = tr.k
                 end_k = tr.k + cycles_for(secs, cyc)
                 tr.set_skill(skill)
             while not tr.stopped or pending is not None:
@@ -351,11 +355,11 @@ class _PlanRun:
                 break
 
 
-def _finish(tr: Trial, res: RunResult, m0, start, ball_home, ball_now, record) -> None:
+def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_now, record) -> None:
+    """Fill `res` from the trial's history; statistics from cycle k0 on (None: not measured)."""
     h = tr.history()
     init = tr.initial
-    if m0 is not None:
-        k0 = m0[0]
+    if k0 is not None:
         if k0 == 0:
             opos, oquat = init.torso_pos[0], init.torso_quat[0]
         else:
@@ -434,32 +438,14 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
     prev = np.array([t.command for t in trials])
     cmds = servo.commands(np.array(desired), prev, noise)
     home = None if ball is None else np.array(ball[:2], dtype=float)
+    setup = (time.perf_counter() - wall0) / len(seeds)
     out = []
     for b, s in enumerate(seeds):
         t0 = time.perf_counter()
         tr = trials[b]
         world.restore(snaps[b])
-        parts, lyings, k, fell = [], [], 0, None
-        while k < C and not tr.unstable:
-            m = min(BATCH_CHUNK, C - k)
-            snap = world.snapshot()
-            ob = world.rollout(cmds[b:b + 1, k:k + m], [snap])[0]
-            c, f = tr._detect(ob, stop_at_fall=True)
-            if c < m:                          # a fall or a blow-up: the world goes back to that cycle
-                world.restore(snap)
-                if c > 0:
-                    world.rollout(cmds[b:b + 1, k:k + c], [snap])
-                ob = ob.head(c)
-            parts.append(ob)
-            lyings.append(tr._lying_tmp[:c])
-            k += c
-            if f is not None:
-                fell = f
-                break
-            if c < m:
-                break
-        ob = _concat(parts)
-        tr.log = [(ob, np.concatenate(lyings), None)]
+        ob, lying, k, fell = tr._roll(cmds[b], BATCH_CHUNK, stop_at_fall=True)
+        tr.log = [(ob, lying, None)]
         tr.k = k
         if fell is not None and recover:
             res = _resume_after_fall(world, skills, plan, mi, tr, k, fell, bounds, cmds[b], desired[b])
@@ -471,8 +457,8 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
             elif not tr.unstable and needed > C:
                 tr.time_limited = True
             started = k > bounds[mi] if fell is not None else (k >= bounds[mi])
-            _finish(tr, res, (bounds[mi], 0) if started else None, None, home, world.ball_position(), False)
-        res.wall_seconds = time.perf_counter() - t0 + (t0 - wall0 if b == 0 else 0.0)
+            _finish(tr, res, bounds[mi] if started else None, None, home, world.ball_position(), False)
+        res.wall_seconds = time.perf_counter() - t0 + setup
         out.append(res)
     return out
 
@@ -489,8 +475,7 @@ def _resume_after_fall(world, skills, plan, mi, tr: Trial, cut: int, fell: float
     tr.desired = desired[j]
     run = _PlanRun(tr, skills, plan, mi, True)
     if mi <= e:
-        run.m0 = (bounds[mi], 0)
+        run.m0 = bounds[mi]
     run.entries(e, fell=(fell, bounds[e] + cycles_for(plan[e][1], tr.cycle)))
-    home = None if world.ball_home is None else world.ball_home
-    _finish(tr, run.res, run.m0, None, home, world.ball_position(), False)
+    _finish(tr, run.res, run.m0, None, world.ball_home, world.ball_position(), False)
     return run.res

@@ -9,14 +9,12 @@ many runs (`run`), plus placement (`beam`, `place_ball`) and `ball_in_goal`.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..robot import RobotProfile, load_robot
-from typing import TYPE_CHECKING
 
 from .model import BALL_RADIUS, FIELD_LENGTH, GOAL_HEIGHT, GOAL_WIDTH, TIMESTEP, build_model
 
@@ -265,7 +263,6 @@ class Simulator:
         Observations per start. With a single start the world is left in the segment's final
         state (warm start included), exactly as that many `step_cycle` calls would leave it;
         with several, the world's own state is untouched."""
-        import mujoco
         from mujoco import rollout as _rollout
         B, C, _ = commands.shape
         m = self.model

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,7 +23,14 @@ from ..diagnostics import Diagnostic, error
 from .base import Evaluation, Task
 
 SUPPORT_FILES = ("stand.skill", "getup.skill")
-_CACHE: dict = {}          # per process: key -> (Simulator, {skill name: template}, fixed compiled skills)
+_CACHE: dict = {}          # per process: task key -> _World
+
+
+class _World(NamedTuple):
+    sim: object                # the Simulator
+    template: object           # the optimised skill's SkillTemplate
+    fixed: dict                # every other skill, compiled once with the base values
+    names: tuple               # the optimised skill's parameter names (the vector's order)
 
 
 class SkillTask(Task):
@@ -94,19 +102,17 @@ class SkillTask(Task):
         if hit is None:
             from ..lang import load_text
             from ..sim import Simulator
-            templates, owner = {}, {}
-            for i, (path, text) in enumerate(self.files.items()):
+            templates = {}
+            for path, text in self.files.items():
                 mod = load_text(text, path)
                 if not mod.ok:
                     raise RuntimeError(f"{path}: the skill file has errors")
                 for n, t in mod.skills.items():
-                    if n not in templates:
-                        templates[n], owner[n] = t, i
+                    templates.setdefault(n, t)
             sim = Simulator(robot_type=self.robot_type, noise=self.noise)
             base = dict(self.base_values)
             fixed = {n: t.compile(base) for n, t in templates.items() if n != self.skill}
-            names = templates[self.skill].params.names if self.skill in templates else ()
-            hit = (sim, templates, owner, fixed, tuple(names))
+            hit = _World(sim, templates[self.skill], fixed, tuple(templates[self.skill].params.names))
             if len(_CACHE) > 8:
                 _CACHE.clear()
             _CACHE[self._key] = hit
@@ -122,7 +128,7 @@ class SkillTask(Task):
     def env(self, x) -> dict:
         """The optimised skill's environment for a candidate: `x` is the parameter vector (the
         order of `space().names`) or a mapping name -> value; base values fill the rest."""
-        names = self._world()[4]
+        names = self._world().names
         if isinstance(x, dict):
             return {**self.base_values, **x}
         vec = np.asarray(x, dtype=float).ravel()
@@ -132,8 +138,8 @@ class SkillTask(Task):
 
     def compile_skills(self, x) -> dict:
         """Every skill of the run: the fixed ones (compiled once per worker) and the candidate."""
-        sim, templates, owner, fixed, _ = self._world()
-        return {**fixed, self.skill: templates[self.skill].compile(self.env(x))}
+        w = self._world()
+        return {**w.fixed, self.skill: w.template.compile(self.env(x))}
 
     # -- evaluation ------------------------------------------------------------------------------
     def plan(self) -> list:
@@ -144,7 +150,7 @@ class SkillTask(Task):
 
     def run(self, x, seed: int):
         from ..runtime import run_plan
-        sim = self._world()[0]
+        sim = self._world().sim
         return run_plan(sim, self.compile_skills(x), self.plan(), seed, recover=self.recover, ball=self.ball(),
                         measure_from=-1)
 
@@ -155,7 +161,7 @@ class SkillTask(Task):
     def evaluate_many(self, x, seeds) -> list:
         """`evaluate(x, s)` for each seed, with one rollout call for all of them (the same numbers)."""
         from ..runtime import run_many
-        sim = self._world()[0]
+        sim = self._world().sim
         rs = run_many(sim, self.compile_skills(x), self.plan(), list(seeds), recover=self.recover, ball=self.ball(),
                       measure_from=-1)
         return [self._evaluation(r) for r in rs]

@@ -121,3 +121,16 @@ def test_run_many_resumes_seeds_that_fall_exactly_where_run_plan_is(world, skill
         assert sum(bool(m.falls) for m in many) >= 2
         for seed, m in zip((0, 1, 2, 3), many):
             _same(m, run_plan(world, sk, plan, seed, measure_from=1))
+
+
+def test_a_fall_on_the_last_cycle_of_a_chunk_stops_there(world, skills, monkeypatch):
+    """The chunked rollout stops at a fall that lands exactly on a chunk's last cycle, as the
+    per-cycle path does (it used to play on into the next chunk)."""
+    import skilldsl.runtime.episode as E
+    sk = dict(skills, Topple=_topple(world.robot))
+    plan = [("Stand", 0.5), ("Topple", 6.0)]
+    ref = run_plan(world, sk, plan, 3, segments=False, recover=False)
+    fall_cycle = round(ref.falls[0] / world.cycle) - 1          # index of the falling cycle
+    monkeypatch.setattr(E, "CHUNK", fall_cycle - E.cycles_for(0.5, world.cycle) + 1)
+    _same(ref, run_plan(world, sk, plan, 3, recover=False))
+    _same(run_plan(world, sk, plan, 3, segments=False), run_plan(world, sk, plan, 3))
