@@ -1,0 +1,280 @@
+"""DriveBallToGoal (the paper's Section 4): walk the ball into the opponent goal at x = +9.
+
+    function DriveBallToGoal()                     # the paper
+      if robotDistanceFromBall > threshold_0       # approach_dist (+ approach_hyst once close)
+        getRoughlyBehindBall()                     # to the point behind_dist behind the ball on the
+                                                   # goal-ball line, around the ball when ahead of it
+      else
+        chooseKickDirectionAndType()               # towards the goal centre; foot by side; dribble
+        computeThresholdsForPositioning()          #   when ball, robot and goal are lined up
+        if distanceToPosition > threshold_1        # pos_dist: walk front (back) to the position
+          walkFront()
+        elseif robotOffsetFromKickDirection > threshold_2   # align_deg (hysteresis align_hyst_deg)
+          turn()
+        elseif lateralLegAlignmentWithBall > threshold_3    # lateral_m
+          sideWalk()
+        else
+          kickOrDribble()
+
+Every number is a threshold in SPACE (a ParamSpace an optimiser can tune). `decide(view)` takes
+the machine's view (.time, .skill, .skill_time, .done, .lying), perceives, and names a skill;
+the machine routes to it along legal transitions. docs/behaviours.md has the rule and the table.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from ..params import Param, ParamSpace
+from ..sim.model import FIELD_LENGTH
+
+GOAL = (FIELD_LENGTH / 2, 0.0)      # the opponent goal's centre (m)
+
+
+def _p(name, default, lo, hi, unit, meaning):
+    return Param(name, float(default), float(lo), float(hi), (hi - lo) / 10.0, unit), meaning
+
+
+_TABLE = [
+    _p("approach_dist", 0.6, 0.3, 1.5, "m", "threshold_0: farther than this from the ball, get roughly behind it"),
+    _p("approach_hyst", 0.2, 0.0, 0.6, "m", "once positioning, go back to the approach only beyond approach_dist + this"),
+    _p("behind_dist", 0.35, 0.15, 1.0, "m", "the approach's target: this far behind the ball on the goal-ball line"),
+    _p("clear_dist", 0.45, 0.2, 1.2, "m", "going around a ball the robot is level with or ahead of: pass it this far to the side"),
+    _p("pos_dist", 0.08, 0.03, 0.3, "m", "threshold_1: farther than this from the kicking position, walk to it"),
+    _p("pos_cone_deg", 35.0, 10.0, 80.0, "deg", "walk front (back) to the kicking position only when it lies within this of straight ahead (behind)"),
+    _p("align_deg", 8.0, 2.0, 30.0, "deg", "threshold_2: heading off the kick direction by more than this, turn"),
+    _p("align_hyst_deg", 4.0, 0.0, 15.0, "deg", "a turn to the kick direction goes on until the heading is within align_deg - this"),
+    _p("lateral_m", 0.035, 0.01, 0.15, "m", "threshold_3: the kicking foot this far to the side of the ball or more, side-walk"),
+    _p("turn_on_deg", 30.0, 5.0, 90.0, "deg", "walking to a target: start turning when its bearing is off by more than this"),
+    _p("turn_off_deg", 10.0, 0.0, 45.0, "deg", "walking to a target: a turn goes on until its bearing is within this"),
+    _p("fast_dist", 1.5, 0.5, 9.0, "m", "the fast walk (walk_front_fast) only for targets farther than this"),
+    _p("fast_heading_deg", 12.0, 2.0, 45.0, "deg", "the fast walk only with the target's bearing within this"),
+    _p("back_dist", 0.6, 0.1, 2.0, "m", "walk back (walk_back) to a target closer than this ..."),
+    _p("back_bearing_deg", 140.0, 90.0, 180.0, "deg", "... whose bearing is off by more than this (it is behind)"),
+    _p("dribble_lateral", 0.06, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
+    _p("dribble_heading_deg", 15.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
+    _p("dribble_dist", 0.45, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
+    _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
+    _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
+    _p("kick_ball_x", 0.19, 0.1, 0.3, "m", "the kick's ball position: this far ahead of the robot's centre (tasks.skills.Kick.BALL_X)"),
+    _p("kick_ball_y", 0.077, 0.0, 0.15, "m", "... and this far to the kicking foot's side (tasks.skills.Kick.FOOT_Y)"),
+]
+
+SPACE = ParamSpace(p for p, _ in _TABLE)
+MEANING: dict[str, str] = {p.name: m for p, m in _TABLE}
+ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold_2": "align_deg",
+           "threshold_3": "lateral_m"}
+
+ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "turn_left", "turn_right",
+         "side_left", "side_right", "kick_left", "kick_right")
+OPTIONAL_ROLES = ("walk_front_fast", "walk_back")
+REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
+STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "fallen")
+
+
+def _wrap(deg: float) -> float:
+    return (deg + 180.0) % 360.0 - 180.0
+
+
+class DriveBallToGoal:
+    """The behaviour: `decide(view) -> skill name`; `state` labels the branch it took."""
+
+    def __init__(self, params: Mapping[str, float], skills: Mapping[str, str], senses=None):
+        vals = SPACE.mapping(SPACE.vector(params))
+        self.p = vals
+        missing = [r for r in REQUIRED_ROLES if not skills.get(r)]
+        if missing:
+            raise ValueError(f"DriveBallToGoal needs skills for the roles {', '.join(missing)}")
+        self.skills = {r: skills[r] for r in ROLES if skills.get(r)}
+        self.senses = senses
+        self.state = "search"
+        self.percept = None
+        self._clear()
+
+    def _clear(self) -> None:
+        self._close = False
+        self._turn_dir = 0          # a target turn under way: +1 left, -1 right
+        self._align_dir = 0         # a turn to the kick direction under way
+        self._side = 0              # going around the ball on this side (+1 left of the line)
+        self._foot = None           # "left" | "right"
+        self._kick = False          # a kick was chosen (latched through Stand)
+        self._dribble = False
+        self._search_dir = 0
+
+    def reset(self, seed: int = 0) -> None:
+        self._clear()
+        self.state = "search"
+        self.percept = None
+        if self.senses is not None and hasattr(self.senses, "reset"):
+            self.senses.reset(seed)
+
+    # -- the rule ------------------------------------------------------------------------------
+    def decide(self, view) -> str:
+        if self.senses is None:
+            raise ValueError("DriveBallToGoal has no senses: build it with spec.build(senses)")
+        return self.decide_on(view, self.senses.perceive())
+
+    def decide_on(self, view, p) -> str:
+        """The decision on a given percept (pure logic: the tests construct percepts)."""
+        self.percept = p
+        S, P = self.skills, self.p
+        kicks = (S["kick_left"], S["kick_right"])
+        if view.lying:
+            self._clear()
+            return self._say("fallen", S["stand"])
+        if view.skill in kicks and not view.done:
+            return self._say("kick", view.skill)
+        if view.skill in kicks:
+            self._kick = False
+        if p.ball is None or p.ball_age_s > P["lost_s"] or self._stale(p):
+            return self._search(p)
+        self._search_dir = 0
+
+        x, y, yaw = p.x, p.y, p.yaw_deg
+        bx, by = p.ball
+        gx, gy = GOAL
+        ux, uy = gx - bx, gy - by
+        norm = math.hypot(ux, uy)
+        ux, uy = (ux / norm, uy / norm) if norm > 1e-6 else (1.0, 0.0)
+        nx, ny = -uy, ux                         # the line's left normal
+        rx, ry = x - bx, y - by
+        s, lat = rx * ux + ry * uy, rx * nx + ry * ny     # robot along / beside the goal-ball line
+        dist = math.hypot(rx, ry)
+
+        limit = P["approach_dist"] + (P["approach_hyst"] if self._close else 0.0)
+        behind = s < -0.1 * P["behind_dist"]
+        self._close = dist <= limit and (behind or self._close and s < 0.0)
+        if not self._close:
+            self._kick = self._dribble = False
+            self._foot = None
+            self._align_dir = 0
+            return self._approach(p, (bx, by), (ux, uy), (nx, ny), s, lat)
+        self._side = 0
+        return self._position(view, p, (bx, by), (ux, uy), (nx, ny), lat)
+
+    # -- branches ------------------------------------------------------------------------------
+    def _say(self, state: str, skill: str) -> str:
+        self.state = state
+        return skill
+
+    def _rel(self, p, wx: float, wy: float) -> tuple[float, float]:
+        """A world point in the robot's frame (x ahead, y left), by the estimated pose."""
+        c, s = math.cos(math.radians(p.yaw_deg)), math.sin(math.radians(p.yaw_deg))
+        dx, dy = wx - p.x, wy - p.y
+        return c * dx + s * dy, -s * dx + c * dy
+
+    def _stale(self, p) -> bool:
+        """The remembered ball lies well inside the view yet has not been seen for unseen_s."""
+        if p.ball_seen or p.ball_age_s <= self.p["unseen_s"]:
+            return False
+        fx, fy = self._rel(p, *p.ball)
+        d = math.hypot(fx, fy)
+        return 0.3 < d < 6.0 and abs(math.degrees(math.atan2(fy, fx))) < 40.0
+
+    def _search(self, p) -> str:
+        self._clear_motion()
+        if not self._search_dir:
+            side = 1
+            if p.ball is not None:
+                side = 1 if self._rel(p, *p.ball)[1] >= 0 else -1
+            self._search_dir = side
+        return self._say("search", self.skills["turn_left" if self._search_dir > 0 else "turn_right"])
+
+    def _clear_motion(self) -> None:
+        self._close = self._kick = self._dribble = False
+        self._turn_dir = self._align_dir = self._side = 0
+        self._foot = None
+
+    def _go_to(self, p, tx: float, ty: float, state: str) -> str:
+        """Walk to a point: turn (with hysteresis) when its bearing is off, fast when far and on
+        course, back when close and behind."""
+        S, P = self.skills, self.p
+        fx, fy = self._rel(p, tx, ty)
+        d = math.hypot(fx, fy)
+        bearing = math.degrees(math.atan2(fy, fx)) if d > 1e-9 else 0.0
+        if "walk_back" in S and d < P["back_dist"] and abs(bearing) > P["back_bearing_deg"]:
+            self._turn_dir = 0
+            return self._say(state, S["walk_back"])
+        if self._turn_dir and abs(bearing) <= P["turn_off_deg"]:
+            self._turn_dir = 0
+        elif not self._turn_dir and abs(bearing) > P["turn_on_deg"]:
+            self._turn_dir = 1 if bearing > 0 else -1
+        if self._turn_dir:
+            return self._say(state, S["turn_left" if self._turn_dir > 0 else "turn_right"])
+        if "walk_front_fast" in S and d > P["fast_dist"] and abs(bearing) <= P["fast_heading_deg"]:
+            return self._say(state, S["walk_front_fast"])
+        return self._say(state, S["walk_front"])
+
+    def _approach(self, p, b, u, n, s, lat) -> str:
+        """getRoughlyBehindBall: the point behind the ball, around the ball when not behind it."""
+        P = self.p
+        bx, by = b
+        (ux, uy), (nx, ny) = u, n
+        if s > -0.5 * P["behind_dist"] and abs(lat) < P["clear_dist"] + (0.1 if self._side else 0.0):
+            if not self._side:
+                self._side = 1 if lat >= 0 else -1
+            k, back = self._side * P["clear_dist"], 0.7 * P["behind_dist"]
+            return self._go_to(p, bx + k * nx - back * ux, by + k * ny - back * uy, "approach")
+        self._side = 0
+        return self._go_to(p, bx - P["behind_dist"] * ux, by - P["behind_dist"] * uy, "approach")
+
+    def _position(self, view, p, b, u, n, lat) -> str:
+        S, P = self.skills, self.p
+        bx, by = b
+        (ux, uy), (nx, ny) = u, n
+        e_u = _wrap(math.degrees(math.atan2(uy, ux)) - p.yaw_deg)    # heading off the kick direction
+        fbx, fby = self._rel(p, bx, by)                               # the ball in the robot's frame
+        line = math.degrees(math.atan2(by - p.y, bx - p.x)) - math.degrees(math.atan2(uy, ux))
+
+        # chooseKickDirectionAndType: dribble when lined up, else a kick with the nearer foot
+        dl, dh = P["dribble_lateral"], P["dribble_heading_deg"]
+        k = 1.5 if self._dribble else 1.0
+        self._dribble = (dl > 0 and 0.0 < fbx <= P["dribble_dist"] * k and abs(fby) <= dl * k
+                         and abs(e_u) <= dh * k and abs(_wrap(line)) <= dh * k)
+        if self._dribble:
+            self._kick = False
+            self._align_dir = 0
+            return self._say("dribble", S["walk_front"])
+        if self._foot is None or (self._foot == "left" and lat > 0.05) or (self._foot == "right" and lat < -0.05):
+            self._foot = "right" if lat > 0 else "left"      # robot left of the line: the ball to its right
+        fy = P["kick_ball_y"] if self._foot == "left" else -P["kick_ball_y"]
+        kx_w = bx - P["kick_ball_x"] * ux - fy * nx          # computeThresholdsForPositioning:
+        ky_w = by - P["kick_ball_x"] * uy - fy * ny          # the kicking position (robot's centre)
+        kx, ky = self._rel(p, kx_w, ky_w)
+        dk = math.hypot(kx, ky)
+        lateral = fby - fy                                   # the kicking foot beside the ball
+
+        kick = S["kick_left"] if self._foot == "left" else S["kick_right"]
+        if self._kick:                                       # chosen: hold it through Stand
+            if (dk <= 1.5 * P["pos_dist"]
+                    and abs(e_u) <= P["align_deg"] + P["align_hyst_deg"] and abs(lateral) <= 1.5 * P["lateral_m"]):
+                return self._say("kick", kick)
+            self._kick = False
+
+        bearing = math.degrees(math.atan2(ky, kx)) if dk > 1e-9 else 0.0
+        if dk > P["pos_dist"]:
+            if kx > 0 and abs(bearing) <= P["pos_cone_deg"]:
+                self._align_dir = 0
+                return self._say("position", S["walk_front"])
+            if "walk_back" in S and kx < 0 and abs(bearing) >= 180.0 - P["pos_cone_deg"]:
+                self._align_dir = 0
+                return self._say("position", S["walk_back"])
+        if self._align_dir and abs(e_u) <= P["align_deg"] - P["align_hyst_deg"]:
+            self._align_dir = 0
+        elif not self._align_dir and abs(e_u) > P["align_deg"]:
+            self._align_dir = 1 if e_u > 0 else -1
+        if self._align_dir:
+            return self._say("turn", S["turn_left" if self._align_dir > 0 else "turn_right"])
+        if abs(lateral) > P["lateral_m"]:
+            return self._say("align", S["side_left" if lateral > 0 else "side_right"])
+        if dk > P["pos_dist"]:
+            if kx > 0:
+                return self._say("position", S["walk_front"])
+            return self._say("position", S["walk_back"]) if "walk_back" in S else \
+                self._go_to(p, bx - (P["behind_dist"] + 0.2) * ux, by - (P["behind_dist"] + 0.2) * uy, "position")
+        self._kick = True
+        return self._say("kick", kick)
+
+
+__all__ = ["DriveBallToGoal", "SPACE", "MEANING", "ROLES", "REQUIRED_ROLES", "OPTIONAL_ROLES", "STATES", "GOAL"]
