@@ -46,6 +46,8 @@ class Percept:
 
 
 def _wrap(deg: float) -> float:
+    if -180.0 < deg <= 180.0:
+        return deg
     return (deg + 180.0) % 360.0 - 180.0
 
 

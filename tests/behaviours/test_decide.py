@@ -1,0 +1,173 @@
+"""DriveBallToGoal.decide on constructed percepts: pure logic, no simulator."""
+
+import math
+from types import SimpleNamespace
+
+import pytest
+
+from skilldsl.behaviours import GOAL, Percept, load_behaviour
+
+A0 = ["Stand", "WalkFront_S", "WalkBack_S", "Turn_L", "Turn_R", "Side_L", "Side_R", "Kick_L", "Kick_R"]
+
+
+def view(skill="WalkFront_S", done=False, lying=False, t=0.0):
+    return SimpleNamespace(time=t, skill=skill, skill_time=0.0, done=done, lying=lying)
+
+
+def pct(x, y, yaw, ball, age=0.0, t=0.0):
+    return Percept(t, x, y, yaw, ball, age == 0.0 and ball is not None, age)
+
+
+@pytest.fixture
+def beh():
+    spec, diags = load_behaviour(None, A0)
+    b = spec.build(None)
+    b.reset(0)
+    return b
+
+
+@pytest.fixture
+def beh_fast():
+    spec, _ = load_behaviour(None, A0 + ["WalkFront_F"])
+    spec.skills["walk_front_fast"] = "WalkFront_F"
+    return spec.build(None)
+
+
+def kick_position(b, ball, foot="left"):
+    """The robot's centre for a kick of `ball` towards the goal with `foot`."""
+    bx, by = ball
+    ux, uy = GOAL[0] - bx, GOAL[1] - by
+    n = math.hypot(ux, uy)
+    ux, uy = ux / n, uy / n
+    fy = b.p["kick_ball_y"] * (1 if foot == "left" else -1)
+    return bx - b.p["kick_ball_x"] * ux + fy * uy, by - b.p["kick_ball_x"] * uy - fy * ux, math.degrees(math.atan2(uy, ux))
+
+
+def test_ball_far_ahead_walks_to_it(beh):
+    assert beh.decide_on(view(), pct(0, 0, 0, (3.0, 0.0))) == "WalkFront_S"
+    assert beh.state == "approach"
+
+
+def test_fast_walk_only_far_and_on_course(beh_fast):
+    assert beh_fast.decide_on(view(), pct(0, 0, 0, (4.0, 0.0))) == "WalkFront_F"
+    assert beh_fast.decide_on(view(), pct(0, 0, 0, (1.3, 0.0))) == "WalkFront_S"       # close
+    assert beh_fast.decide_on(view(), pct(0, 0, 20, (4.0, 0.0))) == "WalkFront_S"      # off course, not yet turning
+
+
+def test_ball_to_the_left_turns_left_then_walks_with_hysteresis(beh):
+    assert beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0))) == "Turn_L" and beh.state == "approach"
+    # the bearing of the point behind the ball: still turning at 20 degrees (turn_off 10)
+    target_bearing = math.degrees(math.atan2(3.0 - 0.35 * 3 / math.hypot(9, 3), 9 * 0.35 / math.hypot(9, 3) * -1 + 0))
+    yaw = target_bearing - 20
+    assert beh.decide_on(view("Turn_L"), pct(0, 0, yaw, (0.0, 3.0))) == "Turn_L"
+    assert beh.decide_on(view("Turn_L"), pct(0, 0, target_bearing - 5, (0.0, 3.0))) == "WalkFront_S"
+    # walking, 20 degrees off (below turn_on 30): keeps walking, no dithering
+    assert beh.decide_on(view(), pct(0, 0, target_bearing - 20, (0.0, 3.0))) == "WalkFront_S"
+    assert beh.decide_on(view(), pct(0, 0, target_bearing - 40, (0.0, 3.0))) == "Turn_L"
+
+
+def test_turn_keeps_its_direction_near_180(beh):
+    first = beh.decide_on(view(), pct(0, 0, 0, (-3.0, 0.001)))
+    assert first in ("Turn_L", "Turn_R")
+    assert beh.decide_on(view(first), pct(0, 0, 0, (-3.0, -0.001))) == first
+
+
+def test_robot_ahead_of_the_ball_goes_around_it(beh):
+    # robot between ball and goal, facing the ball: it must not walk through it
+    beh.decide_on(view(), pct(3.0, 0.0, 180, (2.0, 0.0)))
+    assert beh.state == "approach" and beh._side != 0
+    side = beh._side
+    # the waypoint is beside the ball: the robot turns towards that side first
+    # (from (3, 0) facing -x, the left side of the line (+y) is on the robot's right)
+    assert beh.decide_on(view(), pct(3.0, 0.0, 180, (2.0, 0.0))) in ("WalkFront_S", "Turn_L", "Turn_R")
+    for _ in range(3):                      # the side is latched
+        beh.decide_on(view(), pct(3.0, 0.01 * side, 180, (2.0, 0.0)))
+        assert beh._side == side
+
+
+def test_close_aligned_at_kick_position_kicks_then_holds_through_stand(beh):
+    ball = (5.0, 0.5)
+    beh.p["dribble_lateral"] = 0.0             # kicks only
+    x, y, yaw = kick_position(beh, ball, "left")
+    assert beh.decide_on(view(), pct(x, y, yaw, ball)) == "Kick_L" and beh.state == "kick"
+    # the machine goes through Stand; a little noise does not undo the choice
+    assert beh.decide_on(view("Stand"), pct(x + 0.01, y, yaw + 6, ball)) == "Kick_L"
+    assert beh.decide_on(view("Kick_L"), pct(x, y, yaw, ball)) == "Kick_L"      # playing: keep it
+    x, y, yaw = kick_position(beh, ball, "right")
+    beh.reset(0)
+    beh.p["dribble_lateral"] = 0.0
+    assert beh.decide_on(view(), pct(x, y, yaw, ball)) == "Kick_R"
+
+
+def test_aligned_with_ball_ahead_dribbles(beh):
+    ball = (5.0, 0.0)
+    assert beh.decide_on(view(), pct(4.7, 0.0, 0.0, ball)) == "WalkFront_S"
+    assert beh.state == "dribble"
+
+
+def test_positioning_branches_in_the_papers_order(beh):
+    beh.p["dribble_lateral"] = 0.0
+    ball = (5.0, 0.0)
+    x, y, yaw = kick_position(beh, ball, "left")
+    # far from the kicking position, straight behind it: walk front
+    assert beh.decide_on(view(), pct(x - 0.25, y, yaw, ball)) == "WalkFront_S" and beh.state == "position"
+    # at the position but turned: turn
+    assert beh.decide_on(view(), pct(x, y, yaw + 15, ball)) == "Turn_R" and beh.state == "turn"
+    # hysteresis: at 6 degrees (inside align_deg 8 but outside 8 - 4) the turn goes on
+    assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 6, ball)) == "Turn_R"
+    assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 3, ball)) != "Turn_R"
+    beh.reset(0)
+    beh.p["dribble_lateral"] = 0.0
+    # aligned but the foot 6 cm to the left of where it should be: side-walk right
+    beh.decide_on(view(), pct(x, y, yaw, ball))           # choose the foot
+    beh._kick = False
+    assert beh.decide_on(view(), pct(x, y + 0.06, yaw, ball)) == "Side_R" and beh.state == "align"
+    assert beh.decide_on(view(), pct(x, y - 0.06, yaw, ball)) == "Side_L"
+    # too close to the ball (overshot): walk back
+    assert beh.decide_on(view(), pct(x + 0.12, y, yaw, ball)) == "WalkBack_S" and beh.state == "position"
+
+
+def test_lost_ball_searches_toward_where_it_was(beh):
+    assert beh.decide_on(view(), pct(0, 0, 0, None, math.inf)) == "Turn_L" and beh.state == "search"
+    beh.reset(0)
+    assert beh.decide_on(view(), pct(0, 0, 0, (-1.0, -2.0), age=10.0)) == "Turn_R" and beh.state == "search"
+    # the memory is fresh enough: no search
+    beh.reset(0)
+    beh.decide_on(view(), pct(0, 0, 0, (-1.0, -2.0), age=0.5))
+    assert beh.state != "search"
+
+
+def test_stale_memory_in_view_searches(beh):
+    # the remembered ball is 2 m straight ahead, in the cone, yet unseen for 1.5 s: it moved
+    assert beh.decide_on(view(), pct(0, 0, 0, (2.0, 0.0), age=1.5)) in ("Turn_L", "Turn_R")
+    assert beh.state == "search"
+
+
+def test_memory_carries_the_approach_when_ball_beside(beh):
+    # ball beside the feet (out of the cone), seen 0.5 s ago: still positioning, no search
+    beh.decide_on(view(), pct(4.8, 0.3, 0.0, (5.0, 0.0), age=0.5))
+    assert beh.state != "search"
+
+
+def test_fallen_asks_for_stand_and_clears(beh):
+    beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0)))
+    assert beh._turn_dir
+    assert beh.decide_on(view("GetUp_Front", lying=True), pct(0, 0, 0, (0.0, 3.0))) == "Stand"
+    assert beh.state == "fallen" and not beh._turn_dir
+
+
+def test_every_answer_is_a_role_skill(beh):
+    import random
+    rnd = random.Random(1)
+    names = set(beh.skills.values())
+    for _ in range(2000):
+        ball = (rnd.uniform(-9, 9), rnd.uniform(-6, 6)) if rnd.random() > 0.05 else None
+        b2 = (ball[0] + rnd.uniform(-1, 1), ball[1] + rnd.uniform(-1, 1)) if ball else (0, 0)
+        p = pct(b2[0], b2[1], rnd.uniform(-180, 180), ball, age=rnd.choice([0.0, 0.0, 2.0, 9.0]) if ball else math.inf)
+        s = beh.decide_on(view(rnd.choice(sorted(names))), p)
+        assert s in names and beh.state in ("approach", "position", "turn", "align", "kick", "dribble", "search")
+
+
+def test_decide_needs_senses(beh):
+    with pytest.raises(ValueError, match="senses"):
+        beh.decide(view())
