@@ -21,6 +21,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from mujoco import rollout  # noqa: E402
 
+from skilldsl.runtime import CycleRunner  # noqa: E402
 from skilldsl.sim import Simulator  # noqa: E402
 from skilldsl.sim.load import library_skills  # noqa: E402
 
@@ -57,7 +58,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
     # open-loop replay of our run's own commands through rollout: the physics of the walk
     # without the controller (the per-cycle executor records them)
     sim.reset(0)
-    ex = sim.cycle_runner()
+    ex = CycleRunner(sim)
     ex.set_skill(skills["WalkFront_S"])
     cmds = []
     for _ in range(int(round(seconds / ex.cycle))):

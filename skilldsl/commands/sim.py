@@ -127,7 +127,8 @@ def cmd_sim(args) -> int:
         ball = tuple(args.ball)
     start = {"front": "front", "back": "back"}.get(args.start)
     try:
-        res = sim.run(skills, plan, args.seed, recover=not args.no_recover, ball=ball, start=start)
+        from ..runtime.episode import run_plan
+        res = run_plan(sim, skills, plan, args.seed, recover=not args.no_recover, ball=ball, start=start)
     except KeyboardInterrupt:
         return fail("interrupted", 130)
     if args.format == "json":

@@ -253,6 +253,11 @@ def draw_overlay(img: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(im)
 
 
+def _cycle_runner(sim):
+    from ..runtime.executor import CycleRunner
+    return CycleRunner(sim)
+
+
 def _run_frames(sim, skills, plan, seed, fps, width, height, at: float | None = None,
                 ball: tuple[float, float] | None = None, view: str = "follow"):
     """Frames of a run (every 1/fps s) and what each shows, driving the executor cycle by cycle."""
@@ -260,7 +265,7 @@ def _run_frames(sim, skills, plan, seed, fps, width, height, at: float | None = 
     sim.reset(seed)
     if ball is not None:
         sim.place_ball(ball)
-    ex = sim.cycle_runner()
+    ex = _cycle_runner(sim)
     frames: list[np.ndarray] = []
     infos: list[FrameInfo] = []
     every = max(1, int(round(1.0 / (fps * ex.cycle))))
@@ -393,7 +398,7 @@ def view(sim, skills, plan, seed) -> None:
         raise RenderError("skilldsl view needs a display (DISPLAY is not set); use skilldsl render for files")
     import mujoco.viewer
     sim.reset(seed)
-    ex = sim.cycle_runner()
+    ex = _cycle_runner(sim)
     try:
         with mujoco.viewer.launch_passive(sim.model, sim.data) as v:
             for name, secs in plan:

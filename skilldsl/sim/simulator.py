@@ -1,8 +1,11 @@
-"""Simulator: one MuJoCo model of one robot type on the 2010 field, built once and reused for
-many runs (`run`), plus placement (`beam`, `place_ball`) and `ball_in_goal`.
+"""Simulator: the world. One MuJoCo model of one robot type on the 2010 field, built once and
+reused for many runs: placement (`reset`, `beam`, `place_ball`), `ball_in_goal`, exact state
+(`snapshot`/`restore`), and the controller's interface: commands in (`step_cycle`, `rollout`),
+observations out. It knows nothing of skills, falls or graphs: the controller is
+skilldsl.runtime (`run_plan` for plans of skills, `SkillMachine` for agents).
 
     sim = Simulator(robot_type=0, noise=True)
-    res = sim.run(skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], seed=3)
+    res = run_plan(sim, skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], seed=3)
     print(res.forward_m / res.measured_seconds, res.falls)
 """
 
@@ -245,6 +248,7 @@ class Simulator:
         t_expect = float(d.time) + self.nstep * self.timestep
         d.ctrl[self.act_ids] = command
         mujoco.mj_step(self.model, d, nstep=self.nstep)
+        self._stale = True     # mj_step leaves positions and sensors of the state before its last step
         warn = d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number > 0
         a = self.ball_qadr
         return self._observations(np.array([d.time]), np.array([t_expect]), d.sensordata[None, :],
@@ -317,20 +321,3 @@ class Simulator:
         """Ball (x, y, z) in a full-physics state vector (from `snapshot` or a rollout)."""
         a = 1 + self.ball_qadr
         return np.array(state[a:a + 3])
-
-    # -- conveniences: runs of skills on this world (the controller is skilldsl.runtime) -------
-    def run(self, skills, plan, seed: int = 0, **kw):
-        """`skilldsl.runtime.run_plan(self, skills, plan, seed, **kw)`: a plan of compiled skills
-        played on this world (see there)."""
-        from ..runtime.episode import run_plan
-        return run_plan(self, skills, plan, seed, **kw)
-
-    def run_batch(self, skills, plan, seeds, **kw):
-        """`skilldsl.runtime.run_many(self, skills, plan, seeds, **kw)`: many seeds, one rollout."""
-        from ..runtime.episode import run_many
-        return run_many(self, skills, plan, seeds, **kw)
-
-    def cycle_runner(self, seed: int = 0):
-        """A per-cycle `skilldsl.runtime.CycleRunner` on this world."""
-        from ..runtime.executor import CycleRunner
-        return CycleRunner(self, seed)

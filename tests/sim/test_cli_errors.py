@@ -100,14 +100,14 @@ def test_sim_warns_about_a_params_file_for_another_skill(tmp_path, capsys):
 def test_sim_json_is_strict_json(capsys, monkeypatch):
     import json
 
-    from skilldsl.sim import Simulator
+    from skilldsl.runtime import episode
 
     class Res:
         unstable = True
 
         def to_json(self):
             return {"forward_m": float("nan"), "falls": [float("inf")], "unstable": True}
-    monkeypatch.setattr(Simulator, "run", lambda self, *a, **kw: Res())
+    monkeypatch.setattr(episode, "run_plan", lambda *a, **kw: Res())
     assert main(["sim", KICK, "--skill", "Kick_L", "--seconds", "0.1", "--format", "json"]) == 0
     d = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"{c} in JSON output"))
     assert d["forward_m"] is None and d["falls"] == [None] and d["unstable"] is True

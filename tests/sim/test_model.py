@@ -36,9 +36,10 @@ def test_masses_joints_limits_and_servos_follow_the_profile(rtype):
 
 
 def test_type2_ankle_speed_caps_differ():
+    from skilldsl.runtime import CycleRunner
     from skilldsl.sim import Simulator
     s = Simulator(robot_type=2, noise=False)
-    ex = s.cycle_runner()
+    ex = CycleRunner(s)
     caps = dict(zip(s.joint_names, ex.max_step / ex.cycle))
     assert caps["llj5"] == pytest.approx(8.80667) and caps["rlj6"] == pytest.approx(3.47234)
     assert caps["llj3"] == pytest.approx(6.1395)
