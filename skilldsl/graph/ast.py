@@ -70,7 +70,29 @@ class Require:
     span: Span
 
 
-Statement = AgentDecl | Use | Initial | Alias | EdgeStmt | Require
+FALL_DIRECTIONS = ("front", "back", "left", "right", "any")
+
+
+@dataclass(frozen=True)
+class FallStmt:
+    """`ON FALL FRONT -> GetUp_Front`: on a fall in that direction, from any skill, switch at once
+    to the get-up."""
+    direction: str             # one of FALL_DIRECTIONS
+    direction_span: Span
+    skill: Name
+    span: Span
+
+
+@dataclass(frozen=True)
+class BehaviourStmt:
+    """`BEHAVIOUR DriveBallToGoal WITH "../behaviours/drive_ball_to_goal.toml"`."""
+    name: Name
+    path: str | None           # as written, relative to the agent file
+    path_span: Span | None
+    span: Span
+
+
+Statement = AgentDecl | Use | Initial | Alias | EdgeStmt | Require | FallStmt | BehaviourStmt
 
 
 @dataclass

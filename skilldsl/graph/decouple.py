@@ -11,7 +11,8 @@ adds to the agent, as text (comments and layout of the rest are kept):
     REQUIRE WalkFront_F ONLY_VIA WalkFront_S                    # after the last REQUIRE line
 
 and writes walk_front_f.toml: a copy of WalkFront_S's current values (its template's defaults
-overridden by its own parameter file, if it has one).
+overridden by its own parameter file, if it has one). Every other line (ON FALL rules, the
+BEHAVIOUR line, comments) is kept as it is; the new skill falls to the same get-ups as any other.
 """
 
 from __future__ import annotations
@@ -23,10 +24,11 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, did_you_mean, error, has_errors
 from .model import AgentGraph
-from .ast import AgentDecl, Alias, EdgeStmt, Initial, Require, Use
+from .ast import AgentDecl, Alias, BehaviourStmt, EdgeStmt, Initial, Require, Use
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-_KEYWORDS = {"AGENT", "USE", "INITIAL", "SKILL", "WITH", "REQUIRE", "FROM", "ONLY_VIA", "ANYTIME", "AT_END"}
+_KEYWORDS = {"AGENT", "USE", "INITIAL", "SKILL", "WITH", "REQUIRE", "FROM", "ONLY_VIA", "ANYTIME", "AT_END",
+             "ON", "FALL", "BEHAVIOUR", "BEHAVIOR"}
 
 
 def params_file_name(name: str) -> str:
@@ -111,6 +113,7 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
     if rebase is not None and Path(rebase[0]).resolve() != Path(rebase[1]).resolve():
         strings = [(it.value, it.span) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
         strings += [(st.params, st.params_span) for st in stmts if isinstance(st, Alias) and st.params is not None]
+        strings += [(st.path, st.path_span) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
         for value, span in strings:
             if Path(value).is_absolute():
                 continue
@@ -174,6 +177,8 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     targets = [ppath] + ([Path(out)] if out is not None else [])
     inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
         n.params_file for n in agent.nodes.values() if n.params_file is not None]
+    if agent.behaviour is not None and agent.behaviour.path is not None:
+        inputs.append(agent.behaviour.path)
     try:
         check_outputs(targets, inputs)
     except OutputRefused as exc:

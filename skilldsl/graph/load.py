@@ -14,8 +14,8 @@ from pathlib import Path
 from ..diagnostics import did_you_mean, error, warning
 from ..files import read_source
 from ..span import Span
-from .model import AgentGraph, Edge, LoadedSkill, SkillNode
-from .ast import AgentDecl, Alias, EdgeStmt, Initial, Require, Use
+from .model import AgentGraph, BehaviourRef, Edge, FallRule, LoadedSkill, SkillNode
+from .ast import AgentDecl, Alias, BehaviourStmt, EdgeStmt, FallStmt, Initial, Require, Use
 from .parser import parse_agent_text
 
 
@@ -72,6 +72,16 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                 err("G102", f"INITIAL given twice (first '{g.initial}' on line {g.initial_span.line})", st.span)
             else:
                 g.initial, g.initial_span = st.name.text, st.name.span
+        elif isinstance(st, BehaviourStmt):
+            if g.behaviour is not None:
+                err("G102", f"BEHAVIOUR given twice (first '{g.behaviour.name}' on line {g.behaviour.span.line})",
+                    st.span, "an agent has one behaviour")
+                continue
+            path = None
+            if st.path is not None:
+                path = Path(os.path.normpath(base / st.path))
+                diags.extend(_check_behaviour_file(path, st.path, st.path_span, af, roots))
+            g.behaviour = BehaviourRef(st.name.text, path, st.span, st.path_span)
 
     # -- USE: load skills ----------------------------------------------------------------------
     for name, obj in (skills or {}).items():
@@ -109,6 +119,9 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
     # -- names mentioned, in order --------------------------------------------------------------
     first_span: dict[str, Span] = {}
     mentions: list[tuple[str, Span]] = []
+    fall_stmts: list[FallStmt] = []
+    alias_names = {st.name.text for st in af.statements if isinstance(st, Alias)}
+    fall_seen: set[str] = set()
     for st in af.statements:
         names = []
         if isinstance(st, Initial):
@@ -119,6 +132,13 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
             names = [st.src, *st.targets]
         elif isinstance(st, Require):
             names = [st.skill, *st.allowed]
+        elif isinstance(st, FallStmt):
+            fall_stmts.append(st)
+            # a get-up is a node of the agent; an unknown one is reported below (G190), not as
+            # G101, and so is a direction given twice (G191)
+            if st.direction not in fall_seen and (st.skill.text in g.loaded or st.skill.text in alias_names):
+                names = [st.skill]
+            fall_seen.add(st.direction)
         for n in names:
             first_span.setdefault(n.text, n.span)
             mentions.append((n.text, n.span))
@@ -192,6 +212,28 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
         more = sorted({s.line for s in spans[1:]} - {spans[0].line})
         also = f" (also on line{'s' if len(more) > 1 else ''} {', '.join(map(str, more))})" if more else ""
         err("G101", f"unknown skill '{nm}'{also}", spans[0], hint)
+
+    # -- fall rules (ON FALL FRONT -> GetUp_Front) ------------------------------------------------
+    for st in fall_stmts:
+        nm = st.skill.text
+        prev = g.fall_rules.get(st.direction)
+        if prev is not None:
+            err("G191", f"ON FALL {st.direction.upper()} is given twice (first -> {prev.skill} on line "
+                f"{prev.span.line})", st.direction_span, "one get-up per fall direction")
+            continue
+        node = g.nodes.get(nm)
+        if node is None or (node.loaded is None and nm not in aliases):
+            hint = did_you_mean(nm, known)
+            if hint is None:
+                try:
+                    in_library = nm in library_skill_files()
+                except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
+                    in_library = False
+                if in_library:
+                    hint = f"'{nm}' is a library skill: add it to a USE line (USE {nm})"
+            err("G190", f"fall rule names an unknown skill '{nm}'", st.skill.span,
+                hint or "a get-up must be a skill of the agent: USE it (USE GetUp_Front, GetUp_Back)")
+        g.fall_rules[st.direction] = FallRule(st.direction, nm, st.span, st.skill.span)
 
     # -- parameter files and compiled skills ----------------------------------------------------
     for nm, node in g.nodes.items():
@@ -437,6 +479,19 @@ def _read_params(path: Path, span: Span | None, af, roots=None):
     from ..lang.paramfile import read_params
     values, diags = read_params(str(path))
     return {k.lstrip("$"): float(v) for k, v in (values or {}).items()}, list(diags)
+
+
+def _check_behaviour_file(path: Path, written: str, span: Span | None, af, roots) -> list:
+    """A BEHAVIOUR's file: confined as a WITH file (G005) and must exist (G004); not read here
+    (skilldsl.behaviours reads it)."""
+    if not _inside(path, roots):
+        return [error("G005", f"BEHAVIOUR file \"{written}\" leaves the agent's folder", span,
+                      "USE and WITH paths stay in the agent's folder (or below it) and the library; "
+                      "pass --allow-path DIR to read another folder", af.source_line(span))]
+    if not path.is_file():
+        return [error("G004", f"behaviour file {path} does not exist", span,
+                      "paths are relative to the agent file", af.source_line(span))]
+    return []
 
 
 def _compile(node: SkillNode, af, diags):

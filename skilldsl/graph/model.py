@@ -1,7 +1,10 @@
-"""The checked agent: skills as nodes, legal transitions as edges, REQUIRE rules, as data.
+"""The checked agent: skills as nodes, legal transitions as edges, REQUIRE rules, fall rules and
+the behaviour, as data.
 
 `AgentGraph.graph` is a `networkx.DiGraph` (node attribute `skill`: the `SkillNode`; edge
 attributes `edge`: the `Edge`). Algorithms over it are plain functions (checks.py, routing.py).
+Fall rules (`ON FALL FRONT -> GetUp_Front`) are not edges: they apply from every skill, so the
+graph holds only the ordinary transitions (a get-up is a node, left along its ordinary edges).
 """
 
 from __future__ import annotations
@@ -94,6 +97,26 @@ class Edge:
 
 
 @dataclass
+class FallRule:
+    """`ON FALL <direction> -> <skill>`: on a fall in that direction, from any skill, switch at
+    once to the get-up `skill`."""
+    direction: str                   # "front" | "back" | "left" | "right" | "any"
+    skill: str
+    span: Span                       # the ON FALL line
+    skill_span: Span | None = None   # the get-up's name on that line
+
+
+@dataclass
+class BehaviourRef:
+    """`BEHAVIOUR name WITH "file"`: the behaviour that drives the agent and its parameter file
+    (resolved like a SKILL ... WITH file: relative to the agent file; None without WITH)."""
+    name: str
+    path: Path | None
+    span: Span                       # the BEHAVIOUR line
+    path_span: Span | None = None    # the quoted path on that line
+
+
+@dataclass
 class AgentGraph:
     name: str
     path: str
@@ -104,6 +127,8 @@ class AgentGraph:
     nodes: dict[str, SkillNode] = field(default_factory=dict)
     edges: dict[tuple[str, str], Edge] = field(default_factory=dict)
     rules: list[Require] = field(default_factory=list)
+    fall_rules: dict[str, FallRule] = field(default_factory=dict)    # direction -> rule, file order
+    behaviour: BehaviourRef | None = None
     diagnostics: list = field(default_factory=list)     # found while loading (syntax, files, names)
     allow: tuple = ()                # folders besides its own and the library that USE/WITH may read
     _graph: object = None
@@ -131,6 +156,21 @@ class AgentGraph:
         """The skills with a transition to `name`, in file order."""
         g = self.graph
         return list(g.predecessors(name)) if name in g else []
+
+    def getup_for(self, direction: str) -> str | None:
+        """The get-up for a fall in `direction` ("front", "back", "left", "right"): its own rule,
+        else the ON FALL ANY rule, else None (a fall then ends the run)."""
+        rule = self.fall_rules.get(str(direction).lower()) or self.fall_rules.get("any")
+        return rule.skill if rule is not None else None
+
+    @property
+    def getups(self) -> list[str]:
+        """The distinct get-up skills named by fall rules, in file order."""
+        return list(dict.fromkeys(r.skill for r in self.fall_rules.values()))
+
+    def fall_directions(self, skill: str) -> list[str]:
+        """The directions whose rule names `skill` (empty for a skill that is not a get-up)."""
+        return [d for d, r in self.fall_rules.items() if r.skill == skill]
 
     def compiled_skills(self) -> dict[str, object]:
         """name -> CompiledSkill (with each node's own values) for every known skill of the agent."""
@@ -188,6 +228,11 @@ class AgentGraph:
             "rules": [{"kind": r.kind, "skill": r.skill.text, "allowed": [x.text for x in r.allowed],
                        "line": r.span.line} for r in self.rules],
             "mirror_pairs": [list(p) for p in self.mirror_pairs()],
+            "fall_rules": [{"direction": r.direction, "skill": r.skill, "line": r.span.line}
+                           for r in self.fall_rules.values()],
+            "behaviour": ({"name": self.behaviour.name,
+                           "file": str(self.behaviour.path) if self.behaviour.path is not None else None,
+                           "line": self.behaviour.span.line} if self.behaviour is not None else None),
         }
 
 

@@ -14,7 +14,7 @@ from lark import Transformer
 
 from ..diagnostics import Diagnostic, error
 from ..span import Span
-from .ast import AgentDecl, AgentFile, Alias, EdgeStmt, Initial, Name, Require, Use, UseItem
+from .ast import AgentDecl, AgentFile, Alias, BehaviourStmt, EdgeStmt, FallStmt, Initial, Name, Require, Use, UseItem
 
 
 @lru_cache(maxsize=1)
@@ -31,7 +31,7 @@ def _tok_span(path: str, lineno: int, tok) -> Span:
 
 _TOKEN_WORDS = {"NAME": "a name", "STRING": 'a quoted "path"', "ARROW": "'->' or '<->'", "COMMA": "','",
                 "EQUAL": "'='", "$END": "the end of the line", "FROM": "FROM", "ONLY_VIA": "ONLY_VIA",
-                "WITH": "WITH", "ANYTIME": "ANYTIME", "AT_END": "AT_END"}
+                "WITH": "WITH", "ANYTIME": "ANYTIME", "AT_END": "AT_END", "FALL": "FALL"}
 
 
 def _expected(names) -> str:
@@ -63,9 +63,13 @@ def _syntax_error(path: str, lineno: int, line: str, exc) -> Diagnostic:
         msg = f"the line ends too early; expected {_expected(p.expected)}"
         end = col + 1
     first = line.split("#", 1)[0].split()
-    if first and first[0].upper() not in {"AGENT", "USE", "INITIAL", "SKILL", "REQUIRE"} and "->" not in line:
+    if first and first[0].upper() == "ON":
+        hint = "a fall rule reads: ON FALL FRONT|BACK|LEFT|RIGHT|ANY -> GetUpSkill"
+    elif first and first[0].upper() not in {"AGENT", "USE", "INITIAL", "SKILL", "REQUIRE", "BEHAVIOUR",
+                                            "BEHAVIOR"} and "->" not in line:
         hint = ("a line is one of: AGENT name, USE \"files\" | names, INITIAL skill, "
-                "SKILL name = template WITH \"params\", A -> B, C, A <-> B, REQUIRE X FROM Y, REQUIRE X ONLY_VIA Y")
+                "SKILL name = template WITH \"params\", A -> B, C, A <-> B, REQUIRE X FROM Y, REQUIRE X ONLY_VIA Y, "
+                "ON FALL FRONT -> GetUp_Front, BEHAVIOUR name WITH \"file\"")
     return error("G001", f"syntax error: {msg}", Span(path, lineno, col, lineno, end), hint, line)
 
 
@@ -85,6 +89,13 @@ def parse_agent_text(text: str, path: str = "<agent>") -> AgentFile:
             out.diagnostics.append(_syntax_error(path, lineno, line, exc))
             continue
         stmt = _LineBuilder(path, lineno, line).transform(tree)
+        if isinstance(stmt, tuple):       # ON FALL ... <-> X: a fall rule goes one way
+            stmt, arrow = stmt
+            span = _tok_span(path, lineno, arrow)
+            out.diagnostics.append(error("G001", "syntax error: a fall rule takes '->', not '<->'", span,
+                                         "ON FALL FRONT -> GetUp_Front; what follows the get-up is an "
+                                         "ordinary line such as GetUp_Front -> Stand", line))
+            continue
         if stmt is not None:
             out.statements.append(stmt)
     return out
@@ -96,6 +107,7 @@ class _LineBuilder(Transformer):
     def __init__(self, path: str, lineno: int, line: str):
         super().__init__()
         self.path, self.lineno = path, lineno
+        self.line_text = line.split("#", 1)[0]
         stripped = line.split("#", 1)[0].rstrip()
         first = len(line) - len(line.lstrip()) + 1
         self.whole = Span(path, lineno, first, lineno, len(stripped) + 1)
@@ -142,6 +154,38 @@ class _LineBuilder(Transformer):
     def edge(self, ch):
         src, arrow, targets, *options = ch
         return EdgeStmt(self._name(src), str(arrow) == "<->", targets, options[-1] if options else False, self.whole)
+
+    def fall(self, ch):
+        direction, arrow, name = ch
+        # lark keeps no position for a keyword literal: find it after FALL
+        stmt = FallStmt(direction, self._keyword_span(direction) or self.whole, self._name(name), self.whole)
+        return (stmt, arrow) if str(arrow) == "<->" else stmt
+
+    def fall_front(self, ch):
+        return "front"
+
+    def fall_back(self, ch):
+        return "back"
+
+    def fall_left(self, ch):
+        return "left"
+
+    def fall_right(self, ch):
+        return "right"
+
+    def fall_any(self, ch):
+        return "any"
+
+    def _keyword_span(self, direction: str) -> Span | None:
+        import re
+        m = re.search(rf"\bFALL\s+({direction})\b", self.line_text, re.IGNORECASE)
+        return Span(self.path, self.lineno, m.start(1) + 1, self.lineno, m.end(1) + 1) if m else None
+
+    def behaviour(self, ch):
+        path = span = None
+        if len(ch) > 1:
+            path, span = str(ch[1])[1:-1], _tok_span(self.path, self.lineno, ch[1])
+        return BehaviourStmt(self._name(ch[0]), path, span, self.whole)
 
     def require_from(self, ch):
         return Require("from", self._name(ch[0]), ch[1], self.whole)

@@ -4,7 +4,9 @@
     next_skill(agent, "WalkFront_F", "Turn_L") -> "WalkFront_S"
 
 Routes are shortest in the number of transitions; ties go to the transition written first in
-the agent file. No route raises `NoRoute` carrying a located diagnostic (G160/G101).
+the agent file. No route raises `NoRoute` carrying a located diagnostic (G160/G101). Routes use
+the ordinary transitions only: a fall rule (ON FALL FRONT -> GetUp_Front) is no route into its
+get-up; the skill machine switches to it on a fall, and routes out of it as from any skill.
 """
 
 from __future__ import annotations
@@ -48,6 +50,11 @@ def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] 
         entered = agent.predecessors(wanted)
         if entered:
             hint += f"; {wanted} is entered only from {', '.join(entered)}"
+        dirs = agent.fall_directions(wanted)
+        if dirs:
+            rule = agent.fall_rules[dirs[0]]
+            hint += (f"; {wanted} is a get-up (ON FALL {', '.join(d.upper() for d in dirs)}, line "
+                     f"{rule.span.line}): it is entered on a fall, not by a route")
         span = node.span
         return None, [error("G160", f"no route from {current} to {wanted} in agent {agent.name}", span, hint,
                             agent.file.source_line(span))]

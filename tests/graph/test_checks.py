@@ -16,6 +16,11 @@ def codes(path, **kw):
     return [d.code for d in check(load_agent(path), **kw)]
 
 
+def but_falls(diags):
+    """The diagnostics but G194 (no fall rule for the front or back): for agents about other things."""
+    return [d for d in diags if d.code != "G194"]
+
+
 def test_base_agent_is_clean():
     assert check(load_agent(FIXTURES / "base.agent")) == []
 
@@ -169,7 +174,7 @@ def test_unknown_library_skill_hints_use(write_agent):
 
 def test_library_skills_by_name(write_agent):
     g = load_agent(write_agent("AGENT T\nUSE Stand, Turn_L, Turn_R\nINITIAL Stand\nStand <-> Turn_L, Turn_R\n"))
-    assert check(g) == [] and g.nodes["Turn_R"].loaded.mirror_of == "Turn_L"
+    assert but_falls(check(g)) == [] and g.nodes["Turn_R"].loaded.mirror_of == "Turn_L"
     bad = load_agent(write_agent("AGENT T\nUSE Stnad\nINITIAL Stand\n", "bad.agent"))
     [d] = [d for d in bad.diagnostics if d.code == "G003"]
     assert "'Stand'" in d.hint
@@ -207,7 +212,7 @@ def test_same_library_file_by_name_and_by_path_is_not_a_duplicate(write_agent):
     from skilldsl.resources import library_path
     skills = library_path("skills", "stand.skill")
     p = write_agent(f'AGENT T\nUSE Stand\nUSE "{skills}"\nINITIAL Stand\nStand -> Stand\n')
-    assert check(load_agent(p)) == []
+    assert but_falls(check(load_agent(p))) == []
 
 
 def test_one_robot_per_agent(write_agent, agent_dir):

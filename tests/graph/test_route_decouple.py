@@ -28,8 +28,14 @@ def test_kick_only_from_stand(a2):
 def test_every_route_is_legal_and_shortest(a2):
     import networkx as nx
     g = a2.graph
+    getups = set(a2.getups)
+    assert getups == {"GetUp_Front", "GetUp_Back"}
     for a in a2.nodes:
         for b in a2.nodes:
+            if b in getups and a != b:    # entered on a fall only (ON FALL), never by a route
+                with pytest.raises(NoRoute):
+                    route(a2, a, b)
+                continue
             path = route(a2, a, b)
             assert path[0] == a and path[-1] == b
             assert all((u, v) in a2.edges for u, v in zip(path, path[1:]))
@@ -64,7 +70,9 @@ def signature(agent):
     return (agent.initial,
             {n: (node.template, node.own_params, node.loop) for n, node in agent.nodes.items()},
             {k: e.anytime for k, e in agent.edges.items()},
-            sorted((r.kind, r.skill.text, tuple(x.text for x in r.allowed)) for r in agent.rules))
+            sorted((r.kind, r.skill.text, tuple(x.text for x in r.allowed)) for r in agent.rules),
+            {d: r.skill for d, r in agent.fall_rules.items()},
+            (agent.behaviour.name, agent.behaviour.path.resolve()) if agent.behaviour else None)
 
 
 def test_decouple_of_a1_gives_a2(tmp_path):
@@ -107,7 +115,7 @@ def test_decouple_without_an_edge_line_adds_one(write_agent):
     g = load_agent(write_agent(res.text, "new.agent"))
     assert {("Walk", "Walk_F"), ("Walk_F", "Walk"), ("Walk_F", "Walk_F")} <= set(g.edges)
     assert "Stand <-> Walk  # both ways" in res.text
-    assert {d.code for d in check(g)} == {"G130"}      # Turn_L, Turn_R, Kick unused; walk_f.toml is a fixture
+    assert {d.code for d in check(g)} == {"G130", "G194"}   # Turn_L, Turn_R, Kick unused; no fall rules
 
 
 def test_decouple_refuses_bad_requests(tmp_path):
