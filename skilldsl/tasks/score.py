@@ -1,0 +1,263 @@
+"""The paper's time-to-score task (its Table 3): one robot, an empty 18 x 12 m field, the ball at
+rest at the centre (9 m from the opponent goal), the robot standing 1 m behind it facing that
+goal in its agent's INITIAL skill, noise on. The agent's behaviour drives the ball; the clock runs
+until the ball is wholly inside the goal, capped at 300 s (scored as 300).
+
+    trial = score_trial("library/agents/A0.agent", seed=3)
+    trial.time_s, trial.outcome, trial.falls
+
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+CAP_S = 300.0              # a trial that has not scored by then scores this
+BALL_START = (0.0, 0.0)    # the centre spot
+ROBOT_START = (-1.0, 0.0)  # 1 m behind the ball, facing the opponent goal (+x)
+PATH_PERIOD = 0.1          # s between the samples of the recorded robot and ball paths
+
+
+@dataclass
+class ScoreTrial:
+    seed: int
+    time_s: float                  # time to score; CAP_S for a cap, an own goal or a stuck robot
+    outcome: str                   # "goal" | "cap" | "own_goal" | "stuck" (lying with no get-up left, or unstable)
+    falls: int = 0
+    kicks: int = 0                 # kick skills entered
+    kick_ins: int = 0              # times the ball left the field and was put back on its line
+    sim_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    time_in: dict = field(default_factory=dict)          # skill -> seconds spent in it
+    transitions: dict = field(default_factory=dict)      # (from, to) -> count (edges and fall switches)
+    edge_falls: dict = field(default_factory=dict)       # (from, to) -> falls in the skill that edge entered
+    log: list = field(default_factory=list)              # [(t, from, to, reason)] the paper's game log
+    fall_log: list = field(default_factory=list)         # [(t, skill, direction, (from, to) before it)]
+    path: np.ndarray | None = None  # (n, 3): robot x, y, yaw_deg every PATH_PERIOD s (ground truth)
+    ball_path: np.ndarray | None = None   # (n, 2): ball x, y at the same times
+    note: str | None = None        # why a stuck trial stopped
+    trace: object = None           # the machine's Trace (not serialised)
+
+    @property
+    def scored(self) -> bool:
+        return self.outcome == "goal"
+
+    def to_json(self, paths: bool = False) -> dict:
+        out = {"seed": self.seed, "time_s": round(self.time_s, 3), "outcome": self.outcome, "scored": self.scored,
+               "falls": self.falls, "kicks": self.kicks, "kick_ins": self.kick_ins,
+               "sim_seconds": round(self.sim_seconds, 3), "wall_seconds": round(self.wall_seconds, 3),
+               "time_in": {k: round(v, 3) for k, v in self.time_in.items()},
+               "transitions": [{"from": a, "to": b, "count": n, "falls": self.edge_falls.get((a, b), 0)}
+                               for (a, b), n in self.transitions.items()],
+               "log": [[round(t, 3), a, b, r] for t, a, b, r in self.log],
+               "fall_log": [[round(t, 3), s, d, list(e) if e else None] for t, s, d, e in self.fall_log],
+               "note": self.note}
+        if paths and self.path is not None:
+            out["path"] = np.round(self.path, 3).tolist()
+            out["ball_path"] = np.round(self.ball_path, 3).tolist()
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> "ScoreTrial":
+        tr = cls(int(d["seed"]), float(d["time_s"]), str(d["outcome"]), int(d.get("falls", 0)),
+                 int(d.get("kicks", 0)), int(d.get("kick_ins", 0)), float(d.get("sim_seconds", 0.0)),
+                 float(d.get("wall_seconds", 0.0)), {str(k): float(v) for k, v in d.get("time_in", {}).items()})
+        for row in d.get("transitions", []):
+            key = (str(row["from"]), str(row["to"]))
+            tr.transitions[key] = int(row.get("count", 0))
+            if row.get("falls"):
+                tr.edge_falls[key] = int(row["falls"])
+        tr.note = d.get("note")
+        tr.log = [(float(t), a, b, r) for t, a, b, r in d.get("log", [])]
+        tr.fall_log = [(float(t), s, dr, tuple(e) if e else None) for t, s, dr, e in d.get("fall_log", [])]
+        if d.get("path") is not None:
+            tr.path = np.asarray(d["path"], dtype=float).reshape(-1, 3)
+            tr.ball_path = np.asarray(d.get("ball_path", []), dtype=float).reshape(-1, 2)
+        return tr
+
+
+def summarise(trials: list[ScoreTrial]) -> dict:
+    """The figures `skilldsl score` prints: runs, goals, caps, falls, mean_s, stderr_s, median_s,
+    time share per skill and transition counts over all trials."""
+    times = np.array([t.time_s for t in trials], dtype=float)
+    n = len(trials)
+    total_time: dict[str, float] = {}
+    counts: dict[tuple, int] = {}
+    falls_on: dict[tuple, int] = {}
+    for t in trials:
+        for k, v in t.time_in.items():
+            total_time[k] = total_time.get(k, 0.0) + v
+        for k, v in t.transitions.items():
+            counts[k] = counts.get(k, 0) + v
+        for k, v in t.edge_falls.items():
+            falls_on[k] = falls_on.get(k, 0) + v
+    all_time = sum(total_time.values()) or 1.0
+    return {
+        "runs": n,
+        "goals": sum(t.outcome == "goal" for t in trials),
+        "caps": sum(t.outcome != "goal" for t in trials),
+        "own_goals": sum(t.outcome == "own_goal" for t in trials),
+        "stuck": sum(t.outcome == "stuck" for t in trials),
+        "falls": int(sum(t.falls for t in trials)),
+        "falls_per_trial": float(np.mean([t.falls for t in trials])) if n else math.nan,
+        "mean_s": float(times.mean()) if n else math.nan,
+        "stderr_s": float(times.std(ddof=1) / math.sqrt(n)) if n > 1 else math.nan,
+        "median_s": float(np.median(times)) if n else math.nan,
+        "min_s": float(times.min()) if n else math.nan,
+        "max_s": float(times.max()) if n else math.nan,
+        "share": {k: v / all_time for k, v in sorted(total_time.items(), key=lambda kv: -kv[1])},
+        "transitions": [{"from": a, "to": b, "count": c, "falls": falls_on.get((a, b), 0)}
+                        for (a, b), c in sorted(counts.items(), key=lambda kv: -kv[1])],
+        "sim_seconds": float(sum(t.sim_seconds for t in trials)),
+        "wall_seconds": float(sum(t.wall_seconds for t in trials)),
+    }
+
+
+class _Watch:
+    """The referee, after every stretch the machine plays: a goal ends the trial at the cycle
+    the ball was wholly inside; a ball wholly over a touchline or goal line (not in a goal) is
+    put back on that line where it left (the league's kick-in) while the clock runs; the paths
+    are sampled every PATH_PERIOD s."""
+
+    def __init__(self, world, record: bool):
+        from ..sim.model import BALL_RADIUS, FIELD_LENGTH, FIELD_WIDTH, GOAL_HEIGHT, GOAL_WIDTH
+        self.world = world
+        self.r = BALL_RADIUS
+        self.hx, self.hy = FIELD_LENGTH / 2, FIELD_WIDTH / 2
+        self.gy, self.gz = GOAL_WIDTH / 2, GOAL_HEIGHT
+        self.goal: tuple[str, float] | None = None      # ("opp" | "own", time)
+        self.kick_ins = 0
+        self.record = record
+        self.next_sample = 0.0
+        self.samples: list = []
+
+    def __call__(self, machine, ob) -> bool:
+        b = ob.ball_pos
+        x, y, z = b[:, 0], b[:, 1], b[:, 2]
+        mouth = (np.abs(y) < self.gy - self.r) & (z < self.gz - self.r)
+        opp = (x > self.hx + self.r) & mouth
+        own = (x < -self.hx - self.r) & mouth
+        out = ((np.abs(y) > self.hy + self.r) | (np.abs(x) > self.hx + self.r)) & ~opp & ~own
+        if self.record:
+            self._sample(ob)
+        for kind, hit in (("opp", opp), ("own", own), ("out", out)):
+            if hit.any():
+                i = int(np.argmax(hit))
+                # the earliest event of the stretch decides
+                if any(h[:i].any() for h in (opp, own, out) if h is not hit):
+                    continue
+                if kind == "out":
+                    self._kick_in(b[i])
+                    return False
+                self.goal = (kind, float(ob.time[i]))
+                return True
+        return False
+
+    def _kick_in(self, where) -> None:
+        x = float(np.clip(where[0], -self.hx + self.r, self.hx - self.r))
+        y = float(np.clip(where[1], -self.hy + self.r, self.hy - self.r))
+        self.world.place_ball((x, y))
+        self.kick_ins += 1
+
+    def _sample(self, ob) -> None:
+        from ..runtime.falls import angles_from_quat
+        t = ob.time
+        take = []
+        for i in range(len(t)):
+            if t[i] + 1e-9 >= self.next_sample:
+                take.append(i)
+                self.next_sample += PATH_PERIOD
+        if take:
+            yaw = np.degrees(angles_from_quat(ob.torso_quat[take])[0])
+            for j, i in enumerate(take):
+                self.samples.append((ob.torso_pos[i, 0], ob.torso_pos[i, 1], yaw[j], ob.ball_pos[i, 0], ob.ball_pos[i, 1]))
+
+
+def run_trial(agent, world, behaviour, seed: int, *, cap_s: float = CAP_S, record_paths: bool = False,
+              kick_skills=()) -> ScoreTrial:
+    """One time-to-score trial with built objects: `agent` (AgentGraph), `world` (Simulator),
+    `behaviour(senses) -> object with reset(seed) and decide(view)` (a factory, given the
+    trial's Senses). Places robot and ball, runs the agent's skill machine, referees."""
+    import time
+
+    from ..runtime.machine import SkillMachine
+    wall0 = time.perf_counter()
+    world.reset(seed, x=ROBOT_START[0], y=ROBOT_START[1], yaw=0.0)
+    world.place_ball(BALL_START)
+    beh = behaviour(seed)
+    machine = SkillMachine(agent, world, seed=seed, limit_s=cap_s)
+    watch = _Watch(world, record_paths)
+    trace = machine.run(beh.decide, until_s=cap_s, on_segment=watch)
+    if watch.goal is not None:
+        kind, t = watch.goal
+        outcome, time_s = ("goal", t) if kind == "opp" else ("own_goal", cap_s)
+    elif trace.stuck is not None and machine.time < cap_s - 1e-9:
+        outcome, time_s = "stuck", cap_s
+    else:
+        outcome, time_s = "cap", cap_s
+    kicks = set(kick_skills) or {n for n in agent.nodes if n.lower().startswith("kick")}
+    res = ScoreTrial(int(seed), float(time_s), outcome, falls=len(trace.falls),
+                     kicks=sum(1 for _, _, b, _ in trace.transitions if b in kicks), kick_ins=watch.kick_ins,
+                     sim_seconds=machine.time, time_in=dict(trace.time_in), transitions=dict(trace.counts),
+                     edge_falls=dict(trace.edge_falls), log=list(trace.transitions), fall_log=list(trace.falls))
+    res.note = trace.stuck
+    res.trace = trace
+    if record_paths and watch.samples:
+        a = np.array(watch.samples)
+        res.path, res.ball_path = a[:, :3], a[:, 3:5]
+    res.wall_seconds = time.perf_counter() - wall0
+    return res
+
+
+class ScoreSetupError(ValueError):
+    """The agent (or its behaviour) cannot be run: carries the located diagnostics."""
+
+    def __init__(self, diagnostics):
+        super().__init__("; ".join(d.message for d in diagnostics if d.severity == "error"))
+        self.diagnostics = diagnostics
+
+
+def load_scoring(agent_path: str, *, truth: bool = False, robot_type: int = 0, noise: bool = True):
+    """(agent, behaviour factory seed -> behaviour, kick skill names) for `agent_path`, checked
+    before any simulation: raises ScoreSetupError with located diagnostics."""
+    from ..behaviours import Senses, load_behaviour
+    from ..graph import checks
+    from ..graph.load import load_agent
+    agent = load_agent(agent_path)
+    pre = getattr(checks, "runnable_diagnostics", None)
+    diags = list(pre(agent, need_behaviour=True)) if pre else list(agent.diagnostics) + list(checks.check(agent))
+    if any(d.severity == "error" for d in diags):
+        raise ScoreSetupError(diags)
+    ref = agent.behaviour
+    spec, bdiags = load_behaviour(ref.path if ref is not None else None, list(agent.nodes))
+    if spec is None or any(d.severity == "error" for d in bdiags):
+        raise ScoreSetupError(bdiags or diags)
+    from ..sim import Simulator
+    world = Simulator(robot_type=robot_type, noise=noise)
+
+    def factory(seed):
+        beh = spec.build(Senses(world, seed, noise=noise, truth=truth))
+        beh.reset(seed)
+        return beh
+    kicks = tuple(v for k, v in getattr(spec, "roles", {}).items() if k.startswith("kick") and v)
+    return agent, world, factory, kicks
+
+
+_CACHE: dict = {}
+
+
+def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths: bool = False,
+                cap_s: float = CAP_S) -> ScoreTrial:
+    """One time-to-score trial of the agent in `agent_path`, seeded. Picklable (a module-level
+    function of plain arguments): the process pool and Dask call it. The agent, its skills, its
+    behaviour and the world are built once per process and cached."""
+    import os
+    key = (os.path.abspath(agent_path), bool(truth))
+    if key not in _CACHE:
+        _CACHE.clear()
+        _CACHE[key] = load_scoring(agent_path, truth=truth)
+    agent, world, factory, kicks = _CACHE[key]
+    return run_trial(agent, world, factory, seed, cap_s=cap_s, record_paths=record_paths, kick_skills=kicks)
