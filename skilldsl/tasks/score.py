@@ -177,16 +177,17 @@ class _Watch:
 
 
 def run_trial(agent, world, behaviour, seed: int, *, cap_s: float = CAP_S, record_paths: bool = False,
-              kick_skills=()) -> ScoreTrial:
+              kick_skills=(), ball=BALL_START, robot=(*ROBOT_START, 0.0)) -> ScoreTrial:
     """One time-to-score trial with built objects: `agent` (AgentGraph), `world` (Simulator),
     `behaviour(senses) -> object with reset(seed) and decide(view)` (a factory, given the
-    trial's Senses). Places robot and ball, runs the agent's skill machine, referees."""
+    trial's Senses). Places robot (x, y, yaw_deg) and ball (x, y) — the paper's protocol by
+    default — runs the agent's skill machine and referees."""
     import time
 
     from ..runtime.machine import SkillMachine
     wall0 = time.perf_counter()
-    world.reset(seed, x=ROBOT_START[0], y=ROBOT_START[1], yaw=0.0)
-    world.place_ball(BALL_START)
+    world.reset(seed, x=float(robot[0]), y=float(robot[1]), yaw=float(robot[2]))
+    world.place_ball(ball)
     beh = behaviour(seed)
     machine = SkillMachine(agent, world, seed=seed, limit_s=cap_s)
     watch = _Watch(world, record_paths)
