@@ -5,6 +5,8 @@ Figure 4), as a small language (grammar/agent.lark), checks, routes, decoupling 
     agent = load_agent("library/agents/A2.agent")
     diags = check(agent)                              # list[Diagnostic]
     route(agent, "WalkFront_F", "Turn_L")             # ['WalkFront_F', 'WalkFront_S', 'Turn_L']
+    agent.getup_for("front")                          # 'GetUp_Front' (ON FALL FRONT -> GetUp_Front)
+    runnable_diagnostics(agent)                       # the skill machine's pre-flight: errors only
 
 Nothing here imports mujoco, cma or matplotlib.
 """
@@ -13,9 +15,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump
+from .checks import DEFAULT_MAX_JUMP_DEG, check, pose_jump, runnable_diagnostics
 from .load import library_skill_files, load_agent, load_agent_text
-from .model import AgentGraph, Edge, LoadedSkill, SkillNode
+from .model import AgentGraph, BehaviourRef, Edge, FallRule, LoadedSkill, SkillNode
 from .ast import AgentFile
 from .parser import parse_agent_text
 from .routing import NoRoute, find_route, next_skill, route, route_table
@@ -31,6 +33,7 @@ def is_agent_file(path: str | Path) -> bool:
     return str(path).endswith(".agent")
 
 
-__all__ = ["AgentGraph", "AgentFile", "Edge", "LoadedSkill", "SkillNode", "NoRoute", "DEFAULT_MAX_JUMP_DEG",
-           "check", "find_route", "is_agent_file", "library_skill_files", "lint_agent", "load_agent",
-           "load_agent_text", "next_skill", "parse_agent_text", "pose_jump", "route", "route_table"]
+__all__ = ["AgentGraph", "AgentFile", "BehaviourRef", "Edge", "FallRule", "LoadedSkill", "SkillNode", "NoRoute",
+           "DEFAULT_MAX_JUMP_DEG", "check", "find_route", "is_agent_file", "library_skill_files", "lint_agent",
+           "load_agent", "load_agent_text", "next_skill", "parse_agent_text", "pose_jump", "route", "route_table",
+           "runnable_diagnostics"]
