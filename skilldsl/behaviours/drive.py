@@ -52,11 +52,12 @@ _TABLE = [
     _p("fast_heading_deg", 12.0, 2.0, 45.0, "deg", "the fast walk only with the target's bearing within this"),
     _p("back_dist", 0.6, 0.1, 2.0, "m", "walk back (walk_back) to a target closer than this ..."),
     _p("back_bearing_deg", 140.0, 90.0, 180.0, "deg", "... whose bearing is off by more than this (it is behind)"),
-    _p("dribble_lateral", 0.06, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
-    _p("dribble_heading_deg", 15.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
-    _p("dribble_dist", 0.45, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
+    _p("dribble_lateral", 0.1, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
+    _p("dribble_heading_deg", 20.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
+    _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
+    _p("settle_s", 0.6, 0.0, 2.0, "s", "between a turn and a walk (either way) stand this long first (0: switch directly)"),
     _p("kick_ball_x", 0.19, 0.1, 0.3, "m", "the kick's ball position: this far ahead of the robot's centre (tasks.skills.Kick.BALL_X)"),
     _p("kick_ball_y", 0.077, 0.0, 0.15, "m", "... and this far to the kicking foot's side (tasks.skills.Kick.FOOT_Y)"),
 ]
@@ -118,6 +119,23 @@ class DriveBallToGoal:
     def decide_on(self, view, p) -> str:
         """The decision on a given percept (pure logic: the tests construct percepts)."""
         self.percept = p
+        return self._settle(view, self._rule(view, p))
+
+    def _settle(self, view, want: str) -> str:
+        """A turn followed at once by a walk (or a walk by a turn) is where the robot falls:
+        stand settle_s in between."""
+        S, wait = self.skills, self.p["settle_s"]
+        if wait <= 0.0:
+            return want
+        turns = {S["turn_left"], S["turn_right"]}
+        walks = {S[r] for r in ("walk_front", "walk_front_fast", "walk_back") if r in S}
+        if (view.skill in turns and want in walks) or (view.skill in walks and want in turns):
+            return S["stand"]
+        if view.skill == S["stand"] and view.skill_time + 1e-9 < wait and (want in walks or want in turns):
+            return S["stand"]
+        return want
+
+    def _rule(self, view, p) -> str:
         S, P = self.skills, self.p
         kicks = (S["kick_left"], S["kick_right"])
         if view.lying:

@@ -21,7 +21,7 @@ def pct(x, y, yaw, ball, age=0.0, t=0.0):
 @pytest.fixture
 def beh():
     spec, diags = load_behaviour(None, A0)
-    b = spec.build(None)
+    b = spec.build(None, {"settle_s": 0.0})     # the rule alone; test_settle has the Stand in between
     b.reset(0)
     return b
 
@@ -117,7 +117,6 @@ def test_positioning_branches_in_the_papers_order(beh):
     assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 6, ball)) == "Turn_R"
     assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 3, ball)) != "Turn_R"
     beh.reset(0)
-    beh.p["dribble_lateral"] = 0.0
     # aligned but the foot 6 cm to the left of where it should be: side-walk right
     beh.decide_on(view(), pct(x, y, yaw, ball))           # choose the foot
     beh._kick = False
@@ -171,3 +170,21 @@ def test_every_answer_is_a_role_skill(beh):
 def test_decide_needs_senses(beh):
     with pytest.raises(ValueError, match="senses"):
         beh.decide(view())
+
+
+def test_settle_stands_between_turn_and_walk():
+    spec, _ = load_behaviour(None, A0)
+    b = spec.build(None)
+    wait = b.p["settle_s"]
+    assert wait > 0
+    far = pct(0, 0, 0, (0.0, 3.0))                  # wants Turn_L
+    assert b.decide_on(view("WalkFront_S"), far) == "Stand" and b.state == "approach"
+    stand = SimpleNamespace(time=0.0, skill="Stand", skill_time=wait / 2, done=False, lying=False)
+    assert b.decide_on(stand, far) == "Stand"
+    stand.skill_time = wait
+    assert b.decide_on(stand, far) == "Turn_L"
+    assert b.decide_on(view("Turn_L"), far) == "Turn_L"
+    ahead = pct(0, 0, 0, (3.0, 0.0))                 # wants WalkFront_S
+    b.reset(0)
+    assert b.decide_on(view("Turn_R"), ahead) == "Stand"
+    assert b.decide_on(view("Side_L"), ahead) == "WalkFront_S"     # side walks route through Stand anyway
