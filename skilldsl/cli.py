@@ -16,6 +16,7 @@ COMMAND_MODULES = [
     "optimize",   # optimize, evaluate, compare-algorithms
     "interop",    # import, export (UT Austin Villa .skl, FC Portugal XML)
     "seeds",      # seedcheck
+    "score",      # score (time to score, the paper's Table 3)
 ]
 
 
