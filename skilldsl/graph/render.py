@@ -208,7 +208,7 @@ FALL_NODE = "on a fall (any skill)"
 
 
 def context(agent: AgentGraph, stats: dict | None = None) -> dict:
-    stats = stats or {}
+    stats = stats if stats is not None else {}     # a Stats with no transitions may still have skills
     skill_stats = getattr(stats, "skills", {}) or {}
     getup_totals = stats.getup_totals() if isinstance(stats, Stats) else {}
     pairs = agent.mirror_pairs()
@@ -291,7 +291,7 @@ def context(agent: AgentGraph, stats: dict | None = None) -> dict:
         legend += (f" Dashed arrows from \u201c{FALL_NODE}\u201d: on a fall in that direction the agent switches "
                    "at once, from whatever skill, to that get-up (ON FALL).")
     notes = []
-    if stats:
+    if len(stats):
         notes.append("Edge labels: transitions counted / fall rate, from the stats file (red: 5% falls or more).")
     if getup_totals:
         notes.append("Get-up arrows: the falls that switched to each get-up.")

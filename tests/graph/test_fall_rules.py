@@ -479,6 +479,15 @@ def test_every_format_draws_the_new_stats(base, stats_file, fmt):
         assert "| In the run |" in text and text.count("| — |") == len(base.nodes) - 3
 
 
+def test_stats_without_ordinary_transitions_still_label_skills_and_getups(base, stats_file):
+    only = {"transitions": [{"from": "Walk", "to": "GetUp_F", "count": 2, "reason": "fall"}],
+            "skills": [{"name": "Walk", "share": 0.5, "falls": 1}]}
+    stats, diags = load_stats(stats_file(only), base)
+    assert diags == [] and len(stats) == 0
+    dot = render(base, "dot", stats)
+    assert "50% time, 1 fall" in dot and "front (2 falls)" in dot
+
+
 def test_fallback_svg_draws_the_new_stats(base, stats_file):
     stats, _ = load_stats(stats_file(MACHINE_STATS), base)
     svg = fallback_svg(base, stats)
