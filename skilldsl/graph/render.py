@@ -277,6 +277,8 @@ def context(agent: AgentGraph, stats: dict | None = None) -> dict:
     # fall rules: dashed arrows from one pseudo-node to each get-up, labelled with the directions
     falls = []
     for getup in agent.getups:
+        if getup not in ids:
+            continue          # an unknown skill (G190): nothing to point at
         dirs = agent.fall_directions(getup)
         label = ", ".join(dirs)
         total = getup_totals.get(getup)

@@ -341,6 +341,20 @@ def test_dot_draws_fall_rules_from_one_pseudo_node(base):
     assert "__fall" not in render(no_falls, "dot")
 
 
+@pytest.mark.parametrize("fmt", [f for f in FORMATS if f != "svg"])
+def test_an_unknown_getup_still_draws(write_agent, fmt):
+    g = agent(write_agent, CASES["G190"][0])
+    text = render(g, fmt)
+    if fmt == "json":
+        data = json.loads(text)
+        assert "GetUp_X" not in [s["name"] for s in data["skills"]]
+        assert {"direction": "front", "skill": "GetUp_X", "line": 5} in data["fall_rules"]
+        return
+    assert "GetUp_B" in text and "on a fall (any skill)" in text
+    if fmt == "dot":
+        assert '__fall -> "GetUp_B"' in text and '__fall -> "GetUp_X"' not in text
+
+
 def test_one_arrow_per_getup_with_all_its_directions(write_agent):
     g = agent(write_agent, HEAD + "ON FALL FRONT -> GetUp_F\nON FALL LEFT -> GetUp_F\nON FALL BACK -> GetUp_B\n"
               "GetUp_F -> Stand\nGetUp_B -> Stand\n")
