@@ -7,10 +7,10 @@ DriveBallToGoal), its thresholds as a ParamSpace, and the robot's senses (docs/b
     skill = beh.decide(view)            # view: .time .skill .skill_time .done .lying
 """
 
-from .drive import DriveBallToGoal, SPACE, MEANING, ROLES, REQUIRED_ROLES, OPTIONAL_ROLES, STATES, GOAL
+from .drive import DriveBallToGoal, SPACE, MEANING, ROLES, REQUIRED_ROLES, OPTIONAL_ROLES, STATES, GOAL, AIM
 from .params import BehaviourSpec, load_behaviour, parse_behaviour, default_path
 from .senses import Percept, Senses, POSE_SIGMA_DEG, POSE_SIGMA_M
 
 __all__ = ["DriveBallToGoal", "BehaviourSpec", "load_behaviour", "parse_behaviour", "default_path",
            "Senses", "Percept", "SPACE", "MEANING", "ROLES", "REQUIRED_ROLES", "OPTIONAL_ROLES", "STATES",
-           "GOAL", "POSE_SIGMA_M", "POSE_SIGMA_DEG"]
+           "GOAL", "AIM", "POSE_SIGMA_M", "POSE_SIGMA_DEG"]

@@ -27,9 +27,11 @@ import math
 from collections.abc import Mapping
 
 from ..params import Param, ParamSpace
-from ..sim.model import FIELD_LENGTH
+from ..sim.model import FIELD_LENGTH, GOAL_DEPTH
 
-GOAL = (FIELD_LENGTH / 2, 0.0)      # the opponent goal's centre (m)
+GOAL = (FIELD_LENGTH / 2, 0.0)      # the opponent goal's centre on its line (m)
+AIM = (FIELD_LENGTH / 2 + GOAL_DEPTH / 2, 0.0)   # the point kicked at: half-way into the goal, so the
+                                                 # kick direction stays forward with the ball on the line
 
 
 def _p(name, default, lo, hi, unit, meaning):
@@ -57,7 +59,7 @@ _TABLE = [
     _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
-    _p("settle_s", 0.6, 0.0, 2.0, "s", "between a turn and a walk (either way) stand this long first (0: switch directly)"),
+    _p("settle_s", 1.0, 0.0, 2.0, "s", "between a turn and a walk (either way) stand this long first (0: switch directly)"),
     _p("kick_ball_x", 0.19, 0.1, 0.3, "m", "the kick's ball position: this far ahead of the robot's centre (tasks.skills.Kick.BALL_X)"),
     _p("kick_ball_y", 0.077, 0.0, 0.15, "m", "... and this far to the kicking foot's side (tasks.skills.Kick.FOOT_Y)"),
 ]
@@ -151,10 +153,10 @@ class DriveBallToGoal:
 
         x, y, yaw = p.x, p.y, p.yaw_deg
         bx, by = p.ball
-        gx, gy = GOAL
+        gx, gy = AIM
         ux, uy = gx - bx, gy - by
         norm = math.hypot(ux, uy)
-        ux, uy = (ux / norm, uy / norm) if norm > 1e-6 else (1.0, 0.0)
+        ux, uy = (ux / norm, uy / norm) if ux > 0.05 else (1.0, 0.0)     # past the aim: straight on
         nx, ny = -uy, ux                         # the line's left normal
         rx, ry = x - bx, y - by
         s, lat = rx * ux + ry * uy, rx * nx + ry * ny     # robot along / beside the goal-ball line
@@ -295,4 +297,4 @@ class DriveBallToGoal:
         return self._say("kick", kick)
 
 
-__all__ = ["DriveBallToGoal", "SPACE", "MEANING", "ROLES", "REQUIRED_ROLES", "OPTIONAL_ROLES", "STATES", "GOAL"]
+__all__ = ["DriveBallToGoal", "SPACE", "MEANING", "ROLES", "REQUIRED_ROLES", "OPTIONAL_ROLES", "STATES", "GOAL", "AIM"]

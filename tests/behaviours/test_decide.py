@@ -5,7 +5,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from skilldsl.behaviours import GOAL, Percept, load_behaviour
+from skilldsl.behaviours import AIM, Percept, load_behaviour
 
 A0 = ["Stand", "WalkFront_S", "WalkBack_S", "Turn_L", "Turn_R", "Side_L", "Side_R", "Kick_L", "Kick_R"]
 
@@ -36,7 +36,7 @@ def beh_fast():
 def kick_position(b, ball, foot="left"):
     """The robot's centre for a kick of `ball` towards the goal with `foot`."""
     bx, by = ball
-    ux, uy = GOAL[0] - bx, GOAL[1] - by
+    ux, uy = AIM[0] - bx, AIM[1] - by
     n = math.hypot(ux, uy)
     ux, uy = ux / n, uy / n
     fy = b.p["kick_ball_y"] * (1 if foot == "left" else -1)
@@ -57,7 +57,8 @@ def test_fast_walk_only_far_and_on_course(beh_fast):
 def test_ball_to_the_left_turns_left_then_walks_with_hysteresis(beh):
     assert beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0))) == "Turn_L" and beh.state == "approach"
     # the bearing of the point behind the ball: still turning at 20 degrees (turn_off 10)
-    target_bearing = math.degrees(math.atan2(3.0 - 0.35 * 3 / math.hypot(9, 3), 9 * 0.35 / math.hypot(9, 3) * -1 + 0))
+    d = math.hypot(AIM[0], AIM[1] - 3.0)
+    target_bearing = math.degrees(math.atan2(3.0 - 0.35 * (AIM[1] - 3.0) / d, -0.35 * AIM[0] / d))
     yaw = target_bearing - 20
     assert beh.decide_on(view("Turn_L"), pct(0, 0, yaw, (0.0, 3.0))) == "Turn_L"
     assert beh.decide_on(view("Turn_L"), pct(0, 0, target_bearing - 5, (0.0, 3.0))) == "WalkFront_S"
@@ -188,3 +189,11 @@ def test_settle_stands_between_turn_and_walk():
     b.reset(0)
     assert b.decide_on(view("Turn_R"), ahead) == "Stand"
     assert b.decide_on(view("Side_L"), ahead) == "WalkFront_S"     # side walks route through Stand anyway
+
+
+def test_ball_on_the_goal_line_is_pushed_in_not_approached_from_the_goal(beh):
+    # the ball on the line, the robot behind it: the kick direction stays +x
+    assert beh.decide_on(view(), pct(8.6, 0.0, 0.0, (9.02, 0.0))) == "WalkFront_S"
+    assert beh.state in ("approach", "dribble", "position")
+    beh.decide_on(view(), pct(8.6, 0.0, 0.0, (9.4, 0.3)))     # past the aim point
+    assert beh._side == 0
