@@ -102,9 +102,13 @@ def cmd_render(args) -> int:
 
 
 def agent_inputs(agent) -> list[str]:
-    """The files an agent read: its skill files and parameter files (outputs must not be these)."""
+    """The files an agent read: its skill files, parameter files and behaviour file (outputs
+    must not be these)."""
     out = [ls.file for ls in agent.loaded.values() if ls.file]
     out += [str(n.params_file) for n in agent.nodes.values() if n.params_file is not None]
+    beh = getattr(agent, "behaviour", None)
+    if beh is not None and beh.path is not None:
+        out.append(str(beh.path))
     return out
 
 

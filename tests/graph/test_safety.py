@@ -272,3 +272,14 @@ def test_bounded_glob_matches_what_glob_matches_without_links(tmp_path, pattern)
     want = {p for p in glob.glob(str(tmp_path / pattern), recursive=True) if os.path.isfile(p)}
     got = {str(p) for p in bounded_glob(str(tmp_path / pattern)) if p.is_file()}
     assert got == want
+
+
+def test_render_refuses_to_overwrite_the_agents_behaviour_file(tmp_path, capsys):
+    agent = tmp_path / "a.agent"
+    beh = tmp_path / "drive.toml"
+    beh.write_text('behaviour = "DriveBallToGoal"\n')
+    agent.write_text('AGENT A\nUSE Stand\nINITIAL Stand\nBEHAVIOUR DriveBallToGoal WITH "drive.toml"\nStand -> Stand\n')
+    before = beh.read_bytes()
+    assert main(["graph", "render", str(agent), "--format", "json", "-o", str(beh)]) == 2
+    assert "one of the inputs" in capsys.readouterr().err
+    assert beh.read_bytes() == before
