@@ -347,7 +347,13 @@ class _Progress:
         self.console = Console(stderr=True)
         self.console.print(label, markup=False, highlight=False)
         if self.console.is_terminal:
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
             self.bar = Progress(TextColumn("trials"), BarColumn(), MofNCompleteColumn(),
                                 TextColumn("{task.fields[extra]}"), TimeRemainingColumn(),
                                 console=self.console, transient=False, refresh_per_second=4)
@@ -551,11 +557,7 @@ def _run_trials(args, agent, folder: RunFolder, todo: list[int], done: dict) -> 
                         f.cancel()
             except KeyboardInterrupt:
                 interrupted = True
-                for f in futures:                # keep what finished meanwhile
-                    if f.done() and not f.cancelled() and f.exception() is None:
-                        collect(f)
-                    elif not f.done():
-                        f.cancel()
+                _stop(futures, collect, progress)
                 raise
     except KeyboardInterrupt:
         interrupted = True
@@ -572,6 +574,31 @@ def _run_trials(args, agent, folder: RunFolder, todo: list[int], done: dict) -> 
               f"  {command_line(args)} --resume", file=sys.stderr)
         return 1
     return 0
+
+
+def _stop(futures: dict, collect, progress) -> None:
+    """After Ctrl-C: cancel the trials not started, keep those that finished, and wait for the
+    ones running (they finish in seconds; a second Ctrl-C drops them)."""
+    from concurrent.futures import wait
+    running = []
+    for f in futures:
+        if not f.done() and not f.cancel():
+            running.append(f)
+    for f in futures:
+        if f.done() and not f.cancelled() and f.exception() is None:
+            collect(f)
+    if not running:
+        return
+    progress.close()
+    print(f"stopping: waiting for the {len(running)} running trial(s) to finish (Ctrl-C again drops them)",
+          file=sys.stderr)
+    try:
+        wait(running)
+    except KeyboardInterrupt:
+        return
+    for f in running:
+        if not f.cancelled() and f.exception() is None:
+            collect(f)
 
 
 def summary_of(trials, agent, meta: dict, args) -> dict:
@@ -604,7 +631,7 @@ def _finish(args, agent, folder: RunFolder, trials: list, kept: list, meta: dict
         if args.video:
             pick = next((t for t in recorded if t.scored), recorded[0] if recorded else None)
             if pick is None:
-                print(f"skilldsl: warning: no trial recorded its path: no video", file=sys.stderr)
+                print("skilldsl: warning: no trial recorded its path: no video", file=sys.stderr)
             else:
                 v = so.animate(pick, out / "video.mp4", label=agent.name, inputs=folder.inputs)
                 files.append(v.name)
@@ -640,7 +667,9 @@ def print_summary(s: dict, out, files, top: int = 8) -> None:
     if s["transitions"]:
         print("transitions (count, falls in the skill entered):")
         for row in s["transitions"][:top]:
-            print(f"  {row['from']} -> {row['to']}: {row['count']}" + (f" ({row['falls']} falls)" if row["falls"] else ""))
+            falls = row["falls"]
+            print(f"  {row['from']} -> {row['to']}: {row['count']}"
+                  + (f" ({falls} fall{'s' if falls != 1 else ''})" if falls else ""))
         if len(s["transitions"]) > top:
             print(f"  ... {len(s['transitions']) - top} more in stats.json")
     if s.get("sim_seconds") and s.get("wall_seconds"):

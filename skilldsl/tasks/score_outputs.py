@@ -147,7 +147,7 @@ def draw_field(ax, margin: float = 0.8) -> None:
         ax.plot([x0, x1, x1, x0], [BOX_WIDTH / 2, BOX_WIDTH / 2, -BOX_WIDTH / 2, -BOX_WIDTH / 2], **kw)
         ax.add_patch(Rectangle((x0 if s > 0 else x0 - GOAL_DEPTH, -GOAL_WIDTH / 2), GOAL_DEPTH, GOAL_WIDTH,
                                fc="#f2d000" if s > 0 else "#b0b0b0", ec="black", lw=1.0, alpha=0.9, zorder=2))
-    ax.text(L + GOAL_DEPTH / 2, GOAL_WIDTH / 2 + 0.25, "goal", ha="center", va="bottom", fontsize=7, color="white")
+    ax.text(L - 0.15, GOAL_WIDTH / 2 + 0.15, "goal", ha="right", va="bottom", fontsize=7, color="white")
     ax.set_xlim(-L - margin, L + margin)
     ax.set_ylim(-W - margin, W + margin)
     ax.set_aspect("equal")
@@ -210,6 +210,8 @@ def times_figure(trials: Iterable[ScoreTrial], cap_s: float, title: str = ""):
         ax.axvline(times.mean(), color="#333333", lw=1.5, label=f"mean {times.mean():.1f} s")
         ax.axvline(float(np.median(times)), color="#333333", ls="--", lw=1.2,
                    label=f"median {float(np.median(times)):.1f} s")
+    from matplotlib.ticker import MaxNLocator
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("time to score (s)")
     ax.set_ylabel("trials")
     ax.set_title(title or f"time to score over {len(trials)} trial(s)")
@@ -252,7 +254,9 @@ def animation_frames(trial: ScoreTrial, *, max_frames: int = 400, width: int = 6
     n = len(trial.path)
     every = max(1, math.ceil(n / max_frames))
     dpi = 100
-    fig, ax = plt.subplots(figsize=(width / dpi, width / dpi * 0.72), dpi=dpi)
+    width = 16 * max(10, round(width / 16))
+    height = 16 * round(width * 0.72 / 16)            # whole macroblocks: no padding stripe in the MP4
+    fig, ax = plt.subplots(figsize=(width / dpi, height / dpi), dpi=dpi)
     draw_field(ax, margin=0.5)
     ax.set_xlabel("")
     ax.set_ylabel("")
@@ -324,5 +328,15 @@ def animate(trial: ScoreTrial, out: str | Path, *, fps: int = 20, max_frames: in
     return out
 
 
-__all__ = ["run_stats", "draw_field", "paths_figure", "plot_paths", "times_figure", "plot_times", "replay",
-           "animation_frames", "animate", "save_figure"]
+__all__ = [
+    "animate",
+    "animation_frames",
+    "draw_field",
+    "paths_figure",
+    "plot_paths",
+    "plot_times",
+    "replay",
+    "run_stats",
+    "save_figure",
+    "times_figure",
+]

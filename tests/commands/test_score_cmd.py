@@ -293,3 +293,35 @@ def test_score_end_to_end_two_short_trials(tmp_path, capsys):
     assert main(argv + ["--resume"]) == 0                                       # finished: nothing runs again
     j2 = json.loads(capsys.readouterr().out)
     assert j2["mean_s"] == j["mean_s"] == again["mean_s"]
+
+
+def test_ctrl_c_keeps_finished_trials_and_says_how_to_resume(tmp_path):
+    """SIGINT in the middle of a run: exit 130, no traceback, the finished trials in
+    trials.jsonl, and the printed command (with --resume) finishes the run."""
+    pytest.importorskip("mujoco")
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "run"
+    argv = [sys.executable, "-m", "skilldsl", "score", str(A0), "--runs", "40", "--cap", "20", "--out", str(out),
+            "--workers", "1"]
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2])))
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        time.sleep(0.2)
+        if (out / "trials.jsonl").exists() and (out / "trials.jsonl").read_text().count("\n") >= 2:
+            break
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and "interrupted:" in err and "--resume" in err
+    kept, _ = cmd.read_trials(out / "trials.jsonl")
+    assert 2 <= len(kept) < 40 and [t.seed for t in kept] == list(range(len(kept)))
+    resume = err.strip().splitlines()[-1].strip()
+    assert resume.startswith("skilldsl score ") and resume.endswith("--resume")
+    assert main(resume.split()[1:3] + ["--runs", str(len(kept) + 1), "--cap", "20", "--out", str(out),
+                                     "--workers", "1", "--quiet", "--resume"]) == 0
+    assert [t.seed for t in cmd.read_trials(out / "trials.jsonl")[0]] == list(range(len(kept) + 1))
