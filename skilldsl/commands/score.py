@@ -561,6 +561,9 @@ def _run_trials(args, agent, folder: RunFolder, todo: list[int], done: dict) -> 
                 raise
     except KeyboardInterrupt:
         interrupted = True
+    except OSError as e:               # trials.jsonl cannot take the line (disk full, folder gone)
+        progress.close()
+        return fail(f"cannot append to {folder.trials_path}: {e}; {len(done)} trials were kept")
     finally:
         progress.close()
     if interrupted:
