@@ -140,3 +140,19 @@ def test_kick_in_a_moving_role_warns():
 def test_space_is_well_formed():
     for p in SPACE:
         assert p.lo <= p.default <= p.hi and p.sigma > 0 and p.unit in ("m", "deg", "s")
+
+
+def test_docs_table_matches_the_space():
+    import re
+    from pathlib import Path
+    from skilldsl.behaviours import MEANING
+    text = (Path(__file__).resolve().parents[2] / "docs" / "behaviours.md").read_text()
+    rows = {m.group(1): m.groups() for m in re.finditer(
+        r"^\| `(\w+)` \| ([-\d.]+) \| ([-\d.]+)\.\.([-\d.]+) \| (\w*) \| ([^|]+) \|", text, re.M)}
+    assert set(rows) == set(SPACE.names)
+    for p in SPACE:
+        _, d, lo, hi, unit, meaning = rows[p.name]
+        assert (float(d), float(lo), float(hi), unit) == (p.default, p.lo, p.hi, p.unit), p.name
+        assert meaning.strip() == MEANING[p.name]
+    for code in ["B000", "B001", "B002", "B003", "B004", "B005", "B006", "B007", "B008", "B009", "B010", "B011"]:
+        assert f"| {code} |" in text
