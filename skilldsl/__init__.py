@@ -67,6 +67,12 @@ _EXPORTS = {
     "make_executor": "skilldsl.optimize:make_executor",
     "compare_algorithms": "skilldsl.optimize.compare:compare_algorithms",
     "run_seed_checks": "skilldsl.tasks.seeds:run_checks",
+    # agents on the robot: the skill machine, the behaviour, time-to-score
+    "SkillMachine": "skilldsl.runtime.machine:SkillMachine",
+    "load_behaviour": "skilldsl.behaviours:load_behaviour",
+    "Senses": "skilldsl.behaviours:Senses",
+    "score_trial": "skilldsl.tasks.score:score_trial",
+    "summarise_scores": "skilldsl.tasks.score:summarise",
 }
 
 __all__ = sorted(_EXPORTS)

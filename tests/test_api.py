@@ -27,6 +27,7 @@ CLI_TO_API = {
     "import": ["skl_to_skill", "import_behaviors"],
     "export": ["load_file", "export_skl", "export_fcp"],
     "seedcheck": ["run_seed_checks"],
+    "score": ["score_trial", "summarise_scores", "SkillMachine", "load_behaviour", "make_executor"],
 }
 
 

@@ -261,4 +261,6 @@ def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths
         _CACHE.clear()
         _CACHE[key] = load_scoring(agent_path, truth=truth)
     agent, world, factory, kicks = _CACHE[key]
-    return run_trial(agent, world, factory, seed, cap_s=cap_s, record_paths=record_paths, kick_skills=kicks)
+    res = run_trial(agent, world, factory, seed, cap_s=cap_s, record_paths=record_paths, kick_skills=kicks)
+    res.trace = None          # everything a report needs is in the result's own fields: keep the pickle small
+    return res
