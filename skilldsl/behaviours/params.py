@@ -57,6 +57,11 @@ class BehaviourSpec:
     space: ParamSpace = field(default_factory=lambda: SPACE)
     given: tuple[str, ...] = ()          # the thresholds the file gave
 
+    @property
+    def roles(self) -> dict[str, str]:
+        """The role -> skill map (another name for `skills`)."""
+        return self.skills
+
     def build(self, senses=None, values: Mapping[str, float] | None = None) -> DriveBallToGoal:
         """The behaviour on `senses`; `values` overrides thresholds (an optimiser's candidate)."""
         v = dict(self.values)

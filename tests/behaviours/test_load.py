@@ -32,6 +32,7 @@ def test_library_file_loads_for_A0():
     assert isinstance(spec, BehaviourSpec) and not diags
     assert set(spec.values) == set(SPACE.names)
     assert spec.skills["walk_front"] == "WalkFront_S" and "walk_front_fast" not in spec.skills
+    assert spec.roles is spec.skills
     assert list(spec.space.defaults) == [spec.values[n] for n in SPACE.names]
     assert isinstance(spec.build(None), DriveBallToGoal)
 
