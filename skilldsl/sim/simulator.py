@@ -233,6 +233,23 @@ class Simulator:
         self._d.qacc_warmstart[:] = snap.warmstart
         self._stale = True
 
+    def push(self, dv: Sequence[float], dw: Sequence[float] | None = None) -> None:
+        """A shove: add `dv` (m/s, world x, y, z) to the robot's root (torso) linear velocity, so
+        every body of the robot changes velocity by `dv` at once, its joint velocities unchanged;
+        `dw` (rad/s, torso frame) adds angular velocity about the torso. The ball is untouched.
+        Takes effect from the next cycle played (`step_cycle`, `rollout` from a new snapshot)."""
+        dv = np.asarray(dv, dtype=float)
+        if dv.shape != (3,) or not np.isfinite(dv).all():
+            raise ValueError(f"a push is three finite numbers (m/s), not {dv.tolist()}")
+        a = int(self.model.jnt_dofadr[self.model.joint("root").id])
+        self._d.qvel[a:a + 3] += dv
+        if dw is not None:
+            dw = np.asarray(dw, dtype=float)
+            if dw.shape != (3,) or not np.isfinite(dw).all():
+                raise ValueError(f"an angular push is three finite numbers (rad/s), not {dw.tolist()}")
+            self._d.qvel[a + 3:a + 6] += dw
+        self._stale = True
+
     def set_gain_scales(self, scales: np.ndarray) -> None:
         """Multiply every servo's kp and kv by `scales` (profile joint order); 1 = as built."""
         ids = self.act_ids
