@@ -132,6 +132,9 @@ def parse_behaviour(text: str, file: str = "<behaviour>", agent_skill_names: Ite
         if k in TABLES or k in META_KEYS and isinstance(v, str):
             continue
         sp = w.span("", k) if not isinstance(v, dict) else w.span(k)
+        if k in META_KEYS:
+            err("B002", f"'{k}' must be a string, not {v!r}", w.span("", k, value=True))
+            continue
         if not isinstance(v, dict) and (k in SPACE or k in ALIASES):
             hint = "thresholds go in the [params] table"
         else:

@@ -157,3 +157,27 @@ def test_docs_table_matches_the_space():
         assert meaning.strip() == MEANING[p.name]
     for code in ["B000", "B001", "B002", "B003", "B004", "B005", "B006", "B007", "B008", "B009", "B010", "B011"]:
         assert f"| {code} |" in text
+
+
+def test_meta_key_must_be_a_string():
+    spec, diags = parse('behaviour = 3\n' + SKILLS)
+    assert spec is None and codes(diags) == ["B002"] and "string" in diags[0].message
+
+
+from hypothesis import HealthCheck, given, settings, strategies as st   # noqa: E402
+
+_PIECES = ["[params]\n", "[skills]\n", "[params.x]\n", "approach_dist = 0.6\n", "align_deg = 1e9\n",
+           'stand = "Stand"\n', 'walk_front = "WalkFront_S"\n', "x = [1, 2]\n", "y = {a = 1}\n",
+           '"quoted key" = 1\n', "threshold_0 = 0.5\n", "= 3\n", "[[skills]]\n", "lateral_m = -inf\n",
+           'kick_left = "Kick_L"\n', "behaviour = true\n", "\x00\n", "a.b.c = 1\n", "# c\n"]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(_PIECES), max_size=12), st.text(max_size=20))
+def test_fuzzed_files_never_raise(pieces, junk):
+    text = "".join(pieces) + junk
+    spec, diags = parse(text)
+    assert (spec is None) == any(d.is_error for d in diags)
+    for d in diags:
+        assert d.span is not None and d.span.line >= 1 and d.code.startswith("B")
+        d.render()
