@@ -57,6 +57,7 @@ _TABLE = [
     _p("dribble_lateral", 0.1, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
     _p("dribble_heading_deg", 20.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
     _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
+    _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
     _p("settle_s", 1.0, 0.0, 2.0, "s", "between a turn and a walk (either way) stand this long first (0: switch directly)"),
@@ -277,7 +278,8 @@ class DriveBallToGoal:
             if kx > 0 and abs(bearing) <= P["pos_cone_deg"]:
                 self._align_dir = 0
                 return self._say("position", S["walk_front"])
-            if "walk_back" in S and kx < 0 and abs(bearing) >= 180.0 - P["pos_cone_deg"]:
+            if ("walk_back" in S and kx < 0 and abs(bearing) >= 180.0 - P["pos_cone_deg"]
+                    and fbx <= P["close_ball_x"]):
                 self._align_dir = 0
                 return self._say("position", S["walk_back"])
         if self._align_dir and abs(e_u) <= P["align_deg"] - P["align_hyst_deg"]:
@@ -291,6 +293,8 @@ class DriveBallToGoal:
         if dk > P["pos_dist"]:
             if kx > 0:
                 return self._say("position", S["walk_front"])
+            if fbx > P["close_ball_x"]:     # too close for the kick, lined up: walk into the ball
+                return self._say("dribble", S["walk_front"])
             return self._say("position", S["walk_back"]) if "walk_back" in S else \
                 self._go_to(p, bx - (P["behind_dist"] + 0.2) * ux, by - (P["behind_dist"] + 0.2) * uy, "position")
         self._kick = True

@@ -123,7 +123,11 @@ def test_positioning_branches_in_the_papers_order(beh):
     beh._kick = False
     assert beh.decide_on(view(), pct(x, y + 0.06, yaw, ball)) == "Side_R" and beh.state == "align"
     assert beh.decide_on(view(), pct(x, y - 0.06, yaw, ball)) == "Side_L"
-    # too close to the ball (overshot): walk back
+    # too close for the kick (overshot) with the ball still ahead of the feet: walk into it
+    assert beh.decide_on(view(), pct(x + 0.12, y, yaw, ball)) == "WalkFront_S" and beh.state == "dribble"
+    # ... and with a walk_back role and the ball no longer ahead by close_ball_x: walk back
+    beh.skills["walk_back"] = "WalkBack_S"
+    beh.p["close_ball_x"] = 0.1
     assert beh.decide_on(view(), pct(x + 0.12, y, yaw, ball)) == "WalkBack_S" and beh.state == "position"
 
 
