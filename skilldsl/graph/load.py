@@ -199,14 +199,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
                 continue      # reported at its template's name
             unknown_at.setdefault(nm, []).append(span)
     for nm, spans in unknown_at.items():
-        hint = did_you_mean(nm, known)
-        if hint is None:
-            try:
-                in_library = nm in library_skill_files()
-            except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
-                in_library = False
-            if in_library:
-                hint = f"'{nm}' is a library skill: add it to a USE line (USE {nm})"
+        hint = _unknown_hint(nm, known)
         if not g.loaded:
             hint = hint or "no skills are loaded: add a USE line (USE \"skills/*.skill\" or USE Stand, Kick_L)"
         more = sorted({s.line for s in spans[1:]} - {spans[0].line})
@@ -223,14 +216,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
             continue
         node = g.nodes.get(nm)
         if node is None or (node.loaded is None and nm not in aliases):
-            hint = did_you_mean(nm, known)
-            if hint is None:
-                try:
-                    in_library = nm in library_skill_files()
-                except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
-                    in_library = False
-                if in_library:
-                    hint = f"'{nm}' is a library skill: add it to a USE line (USE {nm})"
+            hint = _unknown_hint(nm, known)
             err("G190", f"fall rule names an unknown skill '{nm}'", st.skill.span,
                 hint or "a get-up must be a skill of the agent: USE it (USE GetUp_Front, GetUp_Back)")
         g.fall_rules[st.direction] = FallRule(st.direction, nm, st.span, st.skill.span)
@@ -286,6 +272,20 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
 
 # ---------------------------------------------------------------------------------------------
 # skills
+
+def _unknown_hint(name: str, known) -> str | None:
+    """"did you mean ..." for a name close to a known skill, else "add it to a USE line" for a
+    library skill the agent did not USE, else None."""
+    hint = did_you_mean(name, known)
+    if hint is None:
+        try:
+            in_library = name in library_skill_files()
+        except Exception:  # noqa: BLE001 - a broken library must not break this agent's check
+            in_library = False
+        if in_library:
+            hint = f"'{name}' is a library skill: add it to a USE line (USE {name})"
+    return hint
+
 
 def _same_file(a: str | None, b: str | None) -> bool:
     if a is None or b is None:
