@@ -13,12 +13,14 @@ from .report import fail, use_color
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
 TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_side | "
-              "turn (deg/s) | kick (ball metres)")
+              "turn (deg/s) | kick (ball metres) | time_to_score (with an .agent file: the skill node "
+              "optimised inside the agent, fitness minus the seconds to score)")
 
 
 def _add_task_args(p, params_help="parameter file (TOML or UT tab form): starting values"):
-    p.add_argument("skillfile", help="the .skill file holding the skill")
-    p.add_argument("--skill", required=True, help="the skill to optimise / evaluate, e.g. WalkFront_S")
+    p.add_argument("skillfile", help="the .skill file holding the skill, or an .agent file (task time_to_score)")
+    p.add_argument("--skill", required=True, help="the skill to optimise / evaluate, e.g. WalkFront_S "
+                                                   "(with an agent: the skill node)")
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
@@ -49,6 +51,11 @@ def register(sub):
                         "baselines' degree steps (default 1: the paper's settings)")
     p.add_argument("--out", help="run folder (default runs/SKILL-TASK-ALGO-sSEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--cap", type=positive(), default=None, metavar="SECONDS",
+                   help="time_to_score: a trial's cap (default 300 s, the paper's; shorter for quick runs)")
+    p.add_argument("--out-agent", metavar="FILE.agent",
+                   help="with an agent: write the answer as the node's parameter file (beside FILE, "
+                        "NODE_params.toml) and a copy of the agent that uses it (FILE), ready for the next step")
     p.add_argument("--eval-timeout", type=positive(allow_zero=True), default=EVAL_TIMEOUT, metavar="S",
                    help=f"wall seconds one simulation may take before it is stopped and scored the task's "
                         f"penalty (default {EVAL_TIMEOUT:g}; 0: no limit)")
@@ -99,6 +106,30 @@ def _load_task(args):
         return None, 1
     if not Path(args.skillfile).exists():
         return None, fail(f"{args.skillfile}: no such file")
+    is_agent = Path(args.skillfile).suffix.lower() == ".agent"
+    if getattr(args, "cap", None) is not None and not is_agent:
+        return None, fail("--cap applies to an agent's time_to_score only")
+    if is_agent or args.task == "time_to_score":
+        if not is_agent:
+            return None, fail(f"--task time_to_score needs an .agent file, not {args.skillfile}")
+        if args.task == "walk_front":        # the default: an agent's task is time to score
+            args.task = "time_to_score"
+        if args.task != "time_to_score":
+            return None, fail(f"an agent is optimised under --task time_to_score, not {args.task}")
+        if args.params:
+            return None, fail("--params does not apply to an agent: the node's values come from its WITH file")
+        if args.no_noise:
+            return None, fail("time_to_score runs with noise on (the paper's protocol)")
+        from .sim import mujoco_problem
+        why = mujoco_problem()
+        if why:
+            return None, fail(why)
+        from ..tasks.score import TimeToScore
+        cap = getattr(args, "cap", None)
+        task, tdiags = TimeToScore.load(args.skillfile, args.skill, **({"cap_s": cap} if cap else {}))
+        if tdiags:
+            print(render_all(tdiags, color=use_color(sys.stderr)), file=sys.stderr)
+        return (task, None) if task is not None else (None, 2)
     from .sim import mujoco_problem
     why = mujoco_problem()          # (every simulation would fail: say why once, before any runs)
     if why:
@@ -208,6 +239,19 @@ def cmd_optimize(args) -> int:
               file=sys.stderr)
         return 130
     _print_run(res.summary, args.out, task.unit)
+    if getattr(args, "out_agent", None):
+        return _write_agent(args, res.summary)
+    return 0
+
+
+def _write_agent(args, summary) -> int:
+    """The answer as the node's parameter file and a copy of the agent whose node uses it."""
+    from ..graph.decouple import with_params
+    try:
+        agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent)
+    except (OSError, ValueError) as e:
+        return fail(str(e))
+    print(f"agent : {agent_path} (its {args.skill} runs {params_path})")
     return 0
 
 

@@ -110,15 +110,28 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
         inserts.append((len(lines), ""))
         inserts.append((len(lines), rule))
 
-    if rebase is not None and Path(rebase[0]).resolve() != Path(rebase[1]).resolve():
-        strings = [(it.value, it.span) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
-        strings += [(st.params, st.params_span) for st in stmts if isinstance(st, Alias) and st.params is not None]
-        strings += [(st.path, st.path_span) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
-        for value, span in strings:
-            if Path(value).is_absolute():
-                continue
-            new = os.path.relpath(Path(rebase[0]).resolve() / value, Path(rebase[1]).resolve()).replace(os.sep, "/")
-            inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
+    _rebase_edits(stmts, rebase, inline)
+    new_text = _apply(lines, inline, inserts, nl)
+    return Decoupled(new_text, values, params_with, _new_errors(agent, new_text, params_with, rebase))
+
+
+def _rebase_edits(stmts, rebase, inline, skip=()) -> None:
+    """Edits that make the relative paths of USE, WITH and BEHAVIOUR strings point at the same
+    files from rebase[1] as they did from rebase[0] (spans in `skip` are left to the caller)."""
+    if rebase is None or Path(rebase[0]).resolve() == Path(rebase[1]).resolve():
+        return
+    strings = [(it.value, it.span) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
+    strings += [(st.params, st.params_span) for st in stmts if isinstance(st, Alias) and st.params is not None]
+    strings += [(st.path, st.path_span) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
+    for value, span in strings:
+        if Path(value).is_absolute() or span in skip:
+            continue
+        new = os.path.relpath(Path(rebase[0]).resolve() / value, Path(rebase[1]).resolve()).replace(os.sep, "/")
+        inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
+
+
+def _apply(lines, inline, inserts, nl) -> str:
+    lines = list(lines)
     for ln, edits in inline.items():
         line = lines[ln - 1]
         for start, end, text in sorted(edits, reverse=True):
@@ -127,8 +140,64 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
     # apply from the bottom up; inserts after the same line keep their order
     for i, (ln, text) in sorted(enumerate(inserts), key=lambda t: (-t[1][0], -t[0])):
         lines.insert(ln, text)
-    new_text = nl.join(lines) + nl
-    return Decoupled(new_text, values, params_with, _new_errors(agent, new_text, params_with, rebase))
+    return nl.join(lines) + nl
+
+
+def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path, *,
+                params: str | Path | None = None, note: str = "", allow=()) -> tuple[Path, Path]:
+    """Write a copy of the agent as `out_agent` (AGENT named after its file) in which skill
+    `node` runs `values` from its own parameter file (`params`, default beside out_agent:
+    walk_front_s.toml for WalkFront_S): the optimiser's answer, ready for the next step of the
+    progression. Every other line is kept; relative paths are rebased. Both files or neither;
+    never onto a file the agent reads. Returns (agent file, parameter file); raises ValueError
+    (with what is wrong) or OSError."""
+    from ..files import write_all
+    from ..lang.paramfile import format_toml
+    from .load import load_agent
+    src = Path(agent_path)
+    agent = load_agent(src, allow=allow)
+    n = agent.nodes.get(node)
+    if n is None or n.loaded is None:
+        raise ValueError(f"agent {agent.name} has no skill '{node}'")
+    out = Path(out_agent)
+    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
+        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    ppath = Path(params) if params is not None else out.parent / params_file_name(node)
+    with_path = os.path.relpath(ppath, out.parent).replace(os.sep, "/")
+    af = agent.file
+    nl = "\r\n" if "\r\n" in af.text else "\n"
+    lines = af.text.splitlines()
+    stmts = af.statements
+    inline: dict = {}
+    inserts: list = []
+    skip = set()
+    for st in stmts:
+        if isinstance(st, AgentDecl):
+            sp = st.name.span
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
+    alias = next((st for st in stmts if isinstance(st, Alias) and st.name.text == node), None)
+    if alias is not None and alias.params_span is not None:
+        sp = alias.params_span
+        skip.add(sp)
+        inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
+    elif alias is not None:
+        end = len(lines[alias.span.line - 1].split("#", 1)[0].rstrip())
+        inline.setdefault(alias.span.line, []).append((end, end, f' WITH "{with_path}"'))
+    else:
+        def last_line(types) -> int:
+            return max((s.span.line for s in stmts if isinstance(s, types)), default=0)
+        after = last_line(Alias) or last_line(Initial) or last_line(Use) or last_line(AgentDecl)
+        inserts.append((after, f'SKILL {node} WITH "{with_path}"'))
+    _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
+    text = _apply(lines, inline, inserts, nl)
+    inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
+        m.params_file for m in agent.nodes.values() if m.params_file is not None]
+    if agent.behaviour is not None and agent.behaviour.path is not None:
+        inputs.append(agent.behaviour.path)
+    header = note or f"{node}'s own values under agent {out.stem} (from agent {agent.name})"
+    vals = {k: float(v) for k, v in dict(values).items()}
+    write_all([(ppath, format_toml(vals, header)), (out, text)], inputs, newline="")
+    return out, ppath
 
 
 def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> list[Diagnostic]:

@@ -177,11 +177,12 @@ class _Watch:
 
 
 def run_trial(agent, world, behaviour, seed: int, *, cap_s: float = CAP_S, record_paths: bool = False,
-              kick_skills=(), ball=BALL_START, robot=(*ROBOT_START, 0.0)) -> ScoreTrial:
+              kick_skills=(), ball=BALL_START, robot=(*ROBOT_START, 0.0), skills=None) -> ScoreTrial:
     """One time-to-score trial with built objects: `agent` (AgentGraph), `world` (Simulator),
     `behaviour(senses) -> object with reset(seed) and decide(view)` (a factory, given the
     trial's Senses). Places robot (x, y, yaw_deg) and ball (x, y) — the paper's protocol by
-    default — runs the agent's skill machine and referees."""
+    default — runs the agent's skill machine and referees. `skills` overrides compiled skills by
+    node name (an optimiser's candidate)."""
     import time
 
     from ..runtime.machine import SkillMachine
@@ -189,7 +190,7 @@ def run_trial(agent, world, behaviour, seed: int, *, cap_s: float = CAP_S, recor
     world.reset(seed, x=float(robot[0]), y=float(robot[1]), yaw=float(robot[2]))
     world.place_ball(ball)
     beh = behaviour(seed)
-    machine = SkillMachine(agent, world, seed=seed, limit_s=cap_s)
+    machine = SkillMachine(agent, world, seed=seed, limit_s=cap_s, skills=skills)
     watch = _Watch(world, record_paths)
     trace = machine.run(beh.decide, until_s=cap_s, on_segment=watch)
     if watch.goal is not None:
@@ -264,3 +265,89 @@ def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths
     res = run_trial(agent, world, factory, seed, cap_s=cap_s, record_paths=record_paths, kick_skills=kicks)
     res.trace = None          # everything a report needs is in the result's own fields: keep the pickle small
     return res
+
+
+class TimeToScore:
+    """The time-to-score task for the optimiser (the paper's Section 4): the candidate's values
+    go into one skill node of the agent (`node`); every other node keeps its own. Fitness is
+    the negative time to score (the harness maximises), so a cap costs -300.
+
+        task = TimeToScore("library/agents/A0.agent", "WalkFront_S")
+        task.evaluate(task.space().defaults, seed=3).fitness      # e.g. -142.6
+
+    Picklable and small: it holds the agent's path; each worker loads the agent, its behaviour
+    and the world once (the per-process cache of score_trial) and compiles only the node."""
+
+    name = "time_to_score"
+    unit = "s"
+    penalty = -CAP_S               # a simulation that raised scores as a cap
+    blowup = 1e6
+    heading_limit_deg = None
+
+    def __init__(self, agent_path: str, node: str, *, cap_s: float = CAP_S, truth: bool = False):
+        self.agent_path = str(agent_path)
+        self.node = str(node)
+        self.skill = self.node
+        self.cap_s = float(cap_s)
+        self.truth = bool(truth)
+
+    @classmethod
+    def load(cls, agent_path: str, node: str, **kw):
+        """(task | None, diagnostics): the agent checked as `skilldsl score` checks it, and the
+        node one of its skills with a template (an alias of a loaded skill counts)."""
+        from ..diagnostics import did_you_mean, error
+        try:
+            agent, _, _, _ = load_scoring(agent_path)
+        except ScoreSetupError as exc:
+            return None, list(exc.diagnostics)
+        n = agent.nodes.get(node)
+        if n is None or n.loaded is None or n.loaded.template is None:
+            return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
+                                hint=did_you_mean(node, agent.nodes) or f"skills: {', '.join(agent.nodes)}")]
+        return cls(agent_path, node, **kw), []
+
+    def _setup(self):
+        import os
+        key = (os.path.abspath(self.agent_path), self.truth)
+        if key not in _CACHE:
+            _CACHE.clear()
+            _CACHE[key] = load_scoring(self.agent_path, truth=self.truth)
+        agent, world, factory, kicks = _CACHE[key]
+        return agent, world, factory, kicks
+
+    def space(self):
+        """The node's parameters, its own values (the agent's parameter file) as the defaults."""
+        agent = self._setup()[0]
+        return agent.nodes[self.node].param_space()
+
+    def env(self, x) -> dict:
+        agent = self._setup()[0]
+        node = agent.nodes[self.node]
+        vals = node.values()
+        if isinstance(x, dict):
+            return {**vals, **x}
+        names = node.loaded.template.params.names
+        vec = np.asarray(x, dtype=float).ravel()
+        if len(vec) != len(names):
+            raise ValueError(f"{self.node}: a vector of {len(names)} values is needed, got {len(vec)}")
+        return {**vals, **dict(zip(names, vec.tolist()))}
+
+    def evaluate(self, x, seed: int):
+        from .base import Evaluation
+        agent, world, factory, kicks = self._setup()
+        compiled = agent.nodes[self.node].loaded.template.compile(self.env(x))
+        r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks, skills={self.node: compiled})
+        # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the
+        # harness's "fell" (the run could not go on)
+        return Evaluation(-float(r.time_s), {"fell": r.outcome == "stuck", "falls": r.falls, "outcome": r.outcome,
+                                             "scored": r.scored, "time_s": r.time_s, "kicks": r.kicks})
+
+    def evaluate_many(self, x, seeds) -> list:
+        return [self.evaluate(x, s) for s in seeds]
+
+    def describe(self) -> dict:
+        return {"task": self.name, "unit": self.unit, "penalty": self.penalty, "agent": self.agent_path,
+                "skill": self.node, "cap_s": self.cap_s, "truth": self.truth}
+
+    def extra_summary(self, mean: float) -> dict:
+        return {"time_to_score_s": -mean}

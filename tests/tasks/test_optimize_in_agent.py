@@ -1,0 +1,66 @@
+"""Optimising one skill node inside an agent under time-to-score (issue 11's first step)."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from skilldsl.cli import main
+from skilldsl.files import OutputRefused
+from skilldsl.graph.decouple import with_params
+from skilldsl.graph.load import load_agent
+from skilldsl.tasks.score import TimeToScore
+
+A0 = "library/agents/A0.agent"
+
+
+def test_with_params_writes_the_node_file_and_a_renamed_agent(tmp_path):
+    a, p = with_params(A0, "WalkFront_S", {"lhip1": 41.5, "lknee1": -79.0}, tmp_path / "A1.agent")
+    g = load_agent(a)
+    assert not [d for d in g.diagnostics if d.severity == "error"]
+    assert g.name == "A1" and g.nodes["WalkFront_S"].params == {"lhip1": 41.5, "lknee1": -79.0}
+    assert g.behaviour is not None and g.behaviour.path.exists()
+    assert g.getup_for("back") == "GetUp_Back" and set(g.edges) == set(load_agent(A0).edges)
+    # an agent that already gives the node a file gets the new one instead
+    (tmp_path / "sub").mkdir()
+    a2, _ = with_params(a, "WalkFront_S", {"lhip1": 43.0}, tmp_path / "sub" / "A1b.agent")
+    assert load_agent(a2).nodes["WalkFront_S"].params == {"lhip1": 43.0}
+    assert sum(l.startswith("SKILL WalkFront_S") for l in a2.read_text().splitlines()) == 1
+
+
+def test_with_params_never_overwrites_an_input(tmp_path):
+    src = tmp_path / "A.agent"
+    src.write_text(Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/"))
+    with pytest.raises(OutputRefused):
+        with_params(src, "WalkFront_S", {"lhip1": 41.0}, src)
+
+
+def test_the_task_puts_the_candidate_into_one_node():
+    t, diags = TimeToScore.load(A0, "WalkFront_S", cap_s=4.0)
+    assert not diags
+    sp = t.space()
+    assert len(sp) == 12
+    ev = t.evaluate(sp.defaults, 1)
+    assert ev.fitness == -4.0 and ev.info["outcome"] in ("cap", "stuck")
+    assert t.env({"lhip1": 50.0})["lhip1"] == 50.0 and t.env(sp.defaults)["lknee1"] == sp.defaults[1]
+    bad, d = TimeToScore.load(A0, "WalkFrnt_S")
+    assert bad is None and "WalkFront_S" in (d[0].hint or "")
+
+
+def test_optimize_an_agent_node_writes_the_next_agent(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["optimize", A0, "--skill", "WalkFront_S", "--budget", "2", "--popsize", "2", "--avg", "1",
+               "--cap", "3", "--workers", "1", "-q", "--out", str(out), "--out-agent", str(tmp_path / "A1.agent")])
+    assert rc == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["task"] == "time_to_score" and s["task_config"]["skill"] == "WalkFront_S"
+    g = load_agent(tmp_path / "A1.agent")
+    assert g.nodes["WalkFront_S"].params == pytest.approx(s["params"])
+
+
+def test_agent_options_are_checked(tmp_path, capsys):
+    assert main(["optimize", A0, "--skill", "WalkFront_S", "--task", "kick", "--out", str(tmp_path / "r")]) != 0
+    assert "time_to_score" in capsys.readouterr().err
+    assert main(["optimize", "library/skills/walk.skill", "--skill", "WalkFront_S", "--cap", "5",
+                 "--out", str(tmp_path / "r2")]) != 0
+    assert "--cap" in capsys.readouterr().err
