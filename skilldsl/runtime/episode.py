@@ -231,6 +231,16 @@ def _concat(parts):
 # ---------------------------------------------------------------------------------------------
 # Plans: [(skill name, seconds), ...]
 
+def _measure_to(plan, measure_to, mi):
+    """The last measured entry's index (None: to the end of the run)."""
+    if measure_to is None:
+        return None
+    mt = measure_to if measure_to >= 0 else len(plan) + measure_to
+    if not mi <= mt < len(plan):
+        raise PlanError(f"measure_to {measure_to} is outside entries {mi}..{len(plan) - 1} of the plan")
+    return None if mt == len(plan) - 1 else mt
+
+
 def _check_plan(skills, plan, measure_from):
     plan = [(str(n), float(s)) for n, s in plan]
     if not plan:
@@ -256,7 +266,7 @@ def _time_limit(plan, limit_s):
 def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: int = 0, *,
              recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
              start: str | None = None, record: bool = False, segments: bool = True,
-             limit_s: float | None = None) -> RunResult:
+             limit_s: float | None = None, measure_to: int | None = None) -> RunResult:
     """Run `plan` (a list of (skill name, seconds)) from the reset pose, seeded.
 
     A LOOP skill runs for its seconds; a one-shot runs to its end, then holds its last pose
@@ -265,21 +275,24 @@ def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: in
     plan entry resumes from its first keyframe while its time lasts; the entry's clock keeps
     running. Without recovery, or when 3 get-up tries fail, the run stops there.
     `start="front"|"back"` starts lying down. Displacement, turn and gait statistics are
-    measured from the start of plan entry `measure_from` (negative: counted from the end).
+    measured from the start of plan entry `measure_from` (negative: counted from the end) to the
+    end of entry `measure_to` (default: the end of the run); falls count over the whole run.
     No run simulates past `limit_s` (default: the plan's seconds + 60 s; never past 600 s)."""
     plan, mi = _check_plan(skills, plan, measure_from)
+    mt = _measure_to(plan, measure_to, mi)
     wall0 = time.perf_counter()
     world.reset(seed, lying=start)
     if ball is not None:
         world.place_ball(ball)
     tr = Trial(world, seed, segments=segments, limit_s=_time_limit(plan, limit_s))
-    run = _PlanRun(tr, skills, plan, mi, recover)
+    run = _PlanRun(tr, skills, plan, mi, recover, mt)
     if start is not None:
         tr.falls.lying, tr.falls.direction = True, start
         if recover and run.get_up(start, 0):
             run.res.recovered += 1
     run.entries(0)
-    _finish(tr, run.res, run.m0, start, world.ball_home if ball is not None else None, world.ball_position(), record)
+    _finish(tr, run.res, run.m0, start, world.ball_home if ball is not None else None, world.ball_position(), record,
+            run.m1)
     run.res.wall_seconds = time.perf_counter() - wall0
     return run.res
 
@@ -289,10 +302,11 @@ class _PlanRun:
     from entry i; `entries(i, fell=(t, end_k))` resumes entry i just after a fall at time t
     (the Trial already at that cycle), as run_many does for a seed that fell."""
 
-    def __init__(self, tr: Trial, skills, plan, mi: int, recover: bool):
-        self.tr, self.skills, self.plan, self.mi, self.recover = tr, skills, plan, mi, recover
+    def __init__(self, tr: Trial, skills, plan, mi: int, recover: bool, mt: int | None = None):
+        self.tr, self.skills, self.plan, self.mi, self.recover, self.mt = tr, skills, plan, mi, recover, mt
         self.res = RunResult()
         self.m0 = None
+        self.m1 = None               # the cycle the measured stretch ends (None: the run's end)
 
     def get_up(self, direction: str | None, until_k: int) -> bool:
         tr, skills, cyc = self.tr, self.skills, self.tr.cycle
@@ -329,6 +343,8 @@ class _PlanRun:
                     break
                 if idx == self.mi:
                     self.m0 = tr.k
+                if self.mt is not None and idx == self.mt + 1:
+                    self.m1 = tr.k
                 end_k = tr.k + cycles_for(secs, cyc)
                 tr.set_skill(skill)
             while not tr.stopped or pending is not None:
@@ -355,7 +371,7 @@ class _PlanRun:
                 break
 
 
-def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_now, record) -> None:
+def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_now, record, k1: int | None = None) -> None:
     """Fill `res` from the trial's history; statistics from cycle k0 on (None: not measured)."""
     h = tr.history()
     init = tr.initial
@@ -365,7 +381,7 @@ def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_no
         else:
             opos, oquat = h["pos"][k0 - 1], None
         yaw0 = float(angles_from_quat(oquat)[0]) if oquat is not None else float(h["yaw"][k0 - 1])
-        sl = slice(k0, len(h["t"]))
+        sl = slice(k0, len(h["t"]) if k1 is None else max(k0, min(k1, len(h["t"]))))
         measure(res, cycle=tr.cycle, max_torque=tr.max_torque, origin=opos, yaw0=yaw0, pos=h["pos"][sl],
                 yaw=h["yaw"][sl], pitch=h["pitch"][sl], roll=h["roll"][sl], feet=h["feet"][sl],
                 max_force=h["max_force"][sl], lying=h["lying"][sl])
@@ -389,17 +405,18 @@ def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_no
 
 def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: Sequence[int], *,
              recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
-             limit_s: float | None = None) -> list[RunResult]:
+             limit_s: float | None = None, measure_to: int | None = None) -> list[RunResult]:
     """`run_plan` for many seeds of one plan: each result equals `run_plan(world, skills, plan,
     seed, ...)`'s, bit for bit. The seeds' commands for the whole plan are computed together
     (the servo's speed cap runs once over every seed's rows), then each seed is rolled out in
     chunks of BATCH_CHUNK cycles; a seed that falls stops at its fall and, when it must get up,
     goes on from exactly there as run_plan would."""
     plan, mi = _check_plan(skills, plan, measure_from)
+    mt = _measure_to(plan, measure_to, mi)
     seeds = [int(s) for s in seeds]
     if len(seeds) <= 1 or any(_uses_scales(skills[n]) for n, _ in plan):
         return [run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
-                         limit_s=limit_s) for s in seeds]
+                         limit_s=limit_s, measure_to=measure_to) for s in seeds]
     wall0 = time.perf_counter()
     cyc = world.cycle
     lim = _time_limit(plan, limit_s)
@@ -432,7 +449,7 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
     C = bounds[-1]
     if C == 0:
         return [run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
-                         limit_s=limit_s) for s in seeds]
+                         limit_s=limit_s, measure_to=measure_to) for s in seeds]
     servo = trials[0].servo
     noise = np.array([t.noise.block(0, C) for t in trials])
     prev = np.array([t.command for t in trials])
@@ -448,7 +465,7 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
         tr.log = [(ob, lying, None)]
         tr.k = k
         if fell is not None and recover:
-            res = _resume_after_fall(world, skills, plan, mi, tr, k, fell, bounds, cmds[b], desired[b])
+            res = _resume_after_fall(world, skills, plan, mi, tr, k, fell, bounds, cmds[b], desired[b], mt)
         else:
             res = RunResult()
             if fell is not None:
@@ -457,13 +474,16 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
             elif not tr.unstable and needed > C:
                 tr.time_limited = True
             started = k > bounds[mi] if fell is not None else (k >= bounds[mi])
-            _finish(tr, res, bounds[mi] if started else None, None, home, world.ball_position(), False)
+            ended = mt is not None and k >= bounds[mt + 1]
+            _finish(tr, res, bounds[mi] if started else None, None, home, world.ball_position(), False,
+                    bounds[mt + 1] if ended else None)
         res.wall_seconds = time.perf_counter() - t0 + setup
         out.append(res)
     return out
 
 
-def _resume_after_fall(world, skills, plan, mi, tr: Trial, cut: int, fell: float, bounds, cmds, desired) -> RunResult:
+def _resume_after_fall(world, skills, plan, mi, tr: Trial, cut: int, fell: float, bounds, cmds, desired,
+                       mt: int | None = None) -> RunResult:
     """A seed of run_many that fell at cycle cut-1 and must get up, the world already at that
     cycle: put the trial exactly where run_plan would have it, then go on as run_plan does."""
     j = cut - 1
@@ -473,9 +493,11 @@ def _resume_after_fall(world, skills, plan, mi, tr: Trial, cut: int, fell: float
     tr.player.n = cut - bounds[e]
     tr.command = cmds[j]
     tr.desired = desired[j]
-    run = _PlanRun(tr, skills, plan, mi, True)
+    run = _PlanRun(tr, skills, plan, mi, True, mt)
     if mi <= e:
         run.m0 = bounds[mi]
+    if mt is not None and mt < e:
+        run.m1 = bounds[mt + 1]
     run.entries(e, fell=(fell, bounds[e] + cycles_for(plan[e][1], tr.cycle)))
-    _finish(tr, run.res, run.m0, None, world.ball_home, world.ball_position(), False)
+    _finish(tr, run.res, run.m0, None, world.ball_home, world.ball_position(), False, run.m1)
     return run.res

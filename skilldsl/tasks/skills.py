@@ -40,6 +40,8 @@ class SkillTask(Task):
     unit = ""
     seconds = 15.0              # length of the measured plan entry
     stand_seconds = 0.5         # Stand before it
+    after: tuple = ()           # plan entries after it (not measured; falls there count)
+    support = SUPPORT_FILES     # library files the plan's other skills come from
     recover = True
 
     def __init__(self, files: dict[str, str], skill: str, *, robot_type: int = 0, noise: bool = True,
@@ -85,7 +87,7 @@ class SkillTask(Task):
             except OSError as e:
                 return None, diags + [error("T001", f"cannot read {p}: {e.strerror or e}")]
         have = set(mod.skills)
-        for f in SUPPORT_FILES:
+        for f in cls.support:
             p = library_path("skills", f)
             if p.exists() and str(p) not in files:
                 t = p.read_text(encoding="utf-8")
@@ -143,7 +145,11 @@ class SkillTask(Task):
 
     # -- evaluation ------------------------------------------------------------------------------
     def plan(self) -> list:
-        return [("Stand", self.stand_seconds), (self.skill, self.seconds)]
+        return [("Stand", self.stand_seconds), (self.skill, self.seconds), *self.after]
+
+    def _measured(self) -> dict:
+        """The measured stretch: the skill's own entry (the entries after it are not measured)."""
+        return {"measure_from": 1, "measure_to": 1 if self.after else None}
 
     def ball(self):
         return None
@@ -152,7 +158,7 @@ class SkillTask(Task):
         from ..runtime import run_plan
         sim = self._world().sim
         return run_plan(sim, self.compile_skills(x), self.plan(), seed, recover=self.recover, ball=self.ball(),
-                        measure_from=-1)
+                        **self._measured())
 
     def evaluate(self, x, seed):
         """Fitness of candidate `x` (vector or mapping) on the run seeded `seed`."""
@@ -163,7 +169,7 @@ class SkillTask(Task):
         from ..runtime import run_many
         sim = self._world().sim
         rs = run_many(sim, self.compile_skills(x), self.plan(), list(seeds), recover=self.recover, ball=self.ball(),
-                      measure_from=-1)
+                      **self._measured())
         return [self._evaluation(r) for r in rs]
 
     def _evaluation(self, res):
@@ -221,18 +227,26 @@ class WalkSide(WalkFront):
 
 
 class Turn(SkillTask):
-    """Degrees per second about the vertical, towards the skill's side (…_R: clockwise)."""
+    """Degrees per second about the vertical over a 3 s turn from Stand, towards the skill's
+    side (…_R: clockwise); then the turn must stop: 2 s of Stand and 2 s of WalkFront_S follow,
+    as the behaviour uses a turn (short bursts, then Stand, then a walk: docs/behaviours.md).
+    A fall anywhere costs FALL_COST deg/s. (Scored over 10 s alone, CMA-ES found a 282 deg/s
+    hop that falls in 29 of 30 runs when stopped after 2 s: docs/results.md, issue 9.)"""
 
     name = "turn"
     unit = "deg/s"
-    seconds = 10.0
+    seconds = 3.0
     penalty = -50.0
     heading_limit_deg = None     # turning is the point
+    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
+    support = SUPPORT_FILES + ("walk.skill",)
+    FALL_COST = 300.0            # more than any turn gains: a turn that falls when it stops is no turn
 
     def score(self, res):
         right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
         rate = res.turn_deg / res.measured_seconds if res.measured_seconds > 0 else 0.0
-        return -rate if right else rate
+        rate = -rate if right else rate
+        return rate - self.FALL_COST if res.fell else rate
 
 
 class Kick(SkillTask):

@@ -134,3 +134,19 @@ def test_a_fall_on_the_last_cycle_of_a_chunk_stops_there(world, skills, monkeypa
     monkeypatch.setattr(E, "CHUNK", fall_cycle - E.cycles_for(0.5, world.cycle) + 1)
     _same(ref, run_plan(world, sk, plan, 3, recover=False))
     _same(run_plan(world, sk, plan, 3, segments=False), run_plan(world, sk, plan, 3))
+
+
+def test_measure_to_ends_the_measured_stretch_at_an_entry_on_every_path(world, skills):
+    """measure_to: statistics from the start of entry measure_from to the end of entry
+    measure_to; run_many equals run_plan per seed, falls included (they count over the run)."""
+    sk = dict(skills, Topple=_topple(world.robot))
+    plan = [("Stand", 0.5), ("Turn_L", 2.0), ("Stand", 1.0), ("Topple", 2.0)]
+    whole = run_plan(world, sk, plan, 0, measure_from=1)
+    turn = run_plan(world, sk, plan, 0, measure_from=1, measure_to=1)
+    assert turn.measured_seconds == pytest.approx(2.0) and whole.measured_seconds > 2.5
+    assert turn.falls == whole.falls and whole.falls           # the topple falls after the turn
+    many = run_many(world, sk, plan, [0, 1, 2], measure_from=1, measure_to=1)
+    for seed, m in zip((0, 1, 2), many):
+        _same(m, run_plan(world, sk, plan, seed, measure_from=1, measure_to=1))
+    with pytest.raises(Exception, match="measure_to"):
+        run_plan(world, sk, plan, 0, measure_from=2, measure_to=1)

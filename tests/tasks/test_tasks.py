@@ -71,9 +71,19 @@ def test_side_and_turn_direction_follow_the_skill_name():
         lateral_m = 0.3
         turn_deg = 30.0
         measured_seconds = 10.0
+        fell = False
     assert tl.score(R) == 0.3 and tr.score(R) == -0.3
     t, _ = make_task("turn", SK("turn.skill"), "Turn_R")
     assert t.score(R) == -3.0
+    R.fell = True                      # a turn that falls (here or when it stops) pays for it
+    assert t.score(R) == -3.0 - t.FALL_COST
+
+
+def test_the_turn_task_stops_the_turn_and_measures_only_the_turn():
+    t, _ = make_task("turn", SK("turn.skill"), "Turn_L")
+    assert t.plan() == [("Stand", 0.5), ("Turn_L", 3.0), ("Stand", 2.0), ("WalkFront_S", 2.0)]
+    ev = t.evaluate(t.space().defaults, 0)
+    assert ev.info["measured_seconds"] == pytest.approx(3.0)
 
 
 @pytest.mark.slow
