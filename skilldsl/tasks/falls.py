@@ -15,6 +15,7 @@ lying then. One try counts; the machine's retries (up to MAX_GETUPS) are reporte
 
     python -m skilldsl.tasks.falls --seeds 0-29                 # per case and per direction
     python -m skilldsl.tasks.falls --seeds 100-129 --skills my_getup.skill --format json
+    python -m skilldsl.tasks.falls --seeds 100-129 --compare old_getup.skill   # both, same falls
 
 From Python: `collect(world, skills, seeds)` -> [Fall]; `get_up(world, skills, fall)` ->
 GetUpResult (the world is left where the get-up left it); `measure(...)` does both and sums up.
@@ -283,12 +284,36 @@ def _skills(paths: Sequence[str], robot_type: int) -> dict:
     return skills
 
 
+def _line(name: str, r: dict) -> str:
+    if not r["falls"]:
+        return f"{name:22s} no falls"
+    t = "-" if r["mean_time_to_up_s"] is None else f"{r['mean_time_to_up_s']:.2f} s"
+    return (f"{name:22s} {r['up_one_try']:4d}/{r['falls']:<4d} up in one try ({100 * r['rate']:5.1f}%), "
+            f"{r['stays_up']} still up {STAY:g} s later, {r['up_within_retries']} within {MAX_GETUPS} tries, "
+            f"mean time to up {t}")
+
+
+def _print(s: dict, title: str, failures: bool) -> None:
+    print(title)
+    print(_line("all", s["all"]))
+    for k, r in s["by_direction"].items():
+        print(_line(k, r))
+    for k, r in s["by_case"].items():
+        print(_line(k, r))
+    print(_line("natural falls", s["natural"]))
+    if failures:
+        for f in s["failures"]:
+            print(f"  failed: {f}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m skilldsl.tasks.falls", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", default="0-29", help="seeds, e.g. 0-29 or 100-129 (default 0-29)")
     ap.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     ap.add_argument("--skills", nargs="*", default=[], metavar="FILE",
                     help=".skill files whose skills replace the library's (e.g. a candidate getup.skill)")
+    ap.add_argument("--compare", metavar="FILE",
+                    help="also run the get-ups of this .skill file (e.g. an older getup.skill) from the same falls")
     ap.add_argument("--robot-type", type=int, default=0)
     ap.add_argument("--format", choices=("text", "json"), default="text")
     ap.add_argument("--show-failures", action="store_true", help="one line per failed get-up (text format)")
@@ -297,31 +322,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     world = Simulator(robot_type=a.robot_type, noise=True)
     skills = _skills(a.skills, a.robot_type)
     t0 = time.perf_counter()
-    res = measure(world, skills, parse_seeds(a.seeds), a.cases)
-    s = summary(res)
-    s["seeds"] = a.seeds
-    s["wall_s"] = round(time.perf_counter() - t0, 1)
+    falls = collect(world, skills, parse_seeds(a.seeds), a.cases)
+    runs = [("get-ups: " + (", ".join(a.skills) or "the library's"), skills)]
+    if a.compare:
+        other = dict(skills)
+        other.update({n: s for n, s in _skills([a.compare], a.robot_type).items() if n in GETUP.values()})
+        runs.append((f"get-ups: {a.compare}", other))
+    out = []
+    for title, sk in runs:
+        s = summary(measure(world, sk, (), falls=falls))
+        s.update(getups=title, seeds=a.seeds)
+        out.append(s)
+    wall = round(time.perf_counter() - t0, 1)
     if a.format == "json":
-        print(json.dumps(s, indent=1))
+        print(json.dumps(out if a.compare else out[0], indent=1))
         return 0
-    def line(name, r):
-        if not r["falls"]:
-            return f"{name:22s} no falls"
-        t = "-" if r["mean_time_to_up_s"] is None else f"{r['mean_time_to_up_s']:.2f} s"
-        return (f"{name:22s} {r['up_one_try']:4d}/{r['falls']:<4d} up in one try ({100 * r['rate']:5.1f}%), "
-                f"{r['stays_up']} still up {STAY:g} s later, {r['up_within_retries']} within {MAX_GETUPS} tries, "
-                f"mean time to up {t}")
-    print(f"seeds {a.seeds}, cases {', '.join(a.cases)}: {s['all']['falls']} falls")
-    print(line("all", s["all"]))
-    for k, r in s["by_direction"].items():
-        print(line(k, r))
-    for k, r in s["by_case"].items():
-        print(line(k, r))
-    print(line("natural falls", s["natural"]))
-    if a.show_failures:
-        for f in s["failures"]:
-            print(f"  failed: {f}")
-    print(f"wall {s['wall_s']} s")
+    print(f"seeds {a.seeds}, cases {', '.join(a.cases)}: {len(falls)} falls "
+          f"({sum(f.direction == 'front' for f in falls)} front, {sum(f.direction == 'back' for f in falls)} back)")
+    for s in out:
+        _print(s, s["getups"], a.show_failures)
+    print(f"wall {wall} s")
     return 0
 
 

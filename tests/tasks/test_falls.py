@@ -53,36 +53,43 @@ def test_sequence_cases_play_several_skills(world, skills):
 
 
 def test_the_recovery_is_the_skill_machines(world, skills):
-    """A shove during A0's Stand, run by the skill machine: the fall test's get_up from the
-    state of the fall cycle takes as many tries as the machine did, and is up when it is."""
+    """Shoves during A0's Stand, run by the skill machine: from the state of the fall cycle, the
+    fall test's get_up plays the get-up the machine chose, takes as many tries, and the
+    machine leaves the get-up for Stand when the get-up's keyframes are done."""
     from skilldsl.graph.load import load_agent_text
+    from skilldsl.runtime.episode import cycles_to_done
     from skilldsl.runtime.machine import SkillMachine
     ag = load_agent_text(open("library/agents/A0.agent").read(), "library/agents/A0.agent",
                          base_dir="library/agents")
-    for seed in (0, 2):
+    seen = set()
+    for seed, dv in ((0, [-0.9, 0, 0]), (1, [0.9, 0, 0]), (2, [0, 0.9, 0])):
         world.reset(seed)
         m = SkillMachine(ag, world, seed=seed)
-        caught = []
+        state = {"pushed": False, "fall": None}
 
         def watch(mach, ob):
-            if not caught and mach.time >= 1.0 and not getattr(watch, "pushed", False):
-                world.push([-0.9 if seed == 0 else 0.0, 0.9 if seed == 2 else 0.0, 0.0])
-                watch.pushed = True
-            elif getattr(watch, "pushed", False) and not caught and mach.phase is None and mach.trial.falls.lying:
-                t = mach.trial
-                caught.append(F.Fall(seed, "Stand", mach.current, t.falls.direction, mach.time, False, 1, 0.0,
-                                     t.k, t.command.copy(), t.desired.copy(), world.snapshot()))
+            if not state["pushed"] and mach.time >= 1.0:
+                world.push(dv)
+                state["pushed"] = True
+            elif state["pushed"] and state["fall"] is None and mach.phase is None and mach.trial.falls.lying:
+                t = mach.trial       # the stretch that ended at the fall cycle, before the machine acts on it
+                state["fall"] = F.Fall(seed, "Stand", mach.current, t.falls.direction, mach.time, False, 1, 0.0,
+                                       t.k, t.command.copy(), t.desired.copy(), world.snapshot())
             return False
-        watch.pushed = False
-        tr = m.run(lambda v: "Stand", until_s=40.0, on_segment=watch)
-        assert caught and tr.falls, tr.transitions
-        tries = sum(1 for _, _, _, r in tr.transitions if r in ("fall", "retry"))
-        r = F.get_up(world, m.skills, caught[0])
-        if tr.stuck is None:
-            assert r.tries == tries
-        else:
-            assert r.tries == 0
-        assert r.getup == tr.transitions[0][2]
+        tr = m.run(lambda v: "Stand", until_s=20.0, on_segment=watch)
+        fall = state["fall"]
+        assert fall is not None and tr.falls, tr.transitions
+        t_fall, _, g, why = tr.transitions[0]
+        assert why == "fall" and t_fall == pytest.approx(fall.t)
+        r = F.get_up(world, m.skills, fall)
+        assert r.getup == g
+        seen.add(g)
+        tries = sum(1 for _, _, _, why in tr.transitions if why in ("fall", "retry"))
+        assert r.tries == (tries if tr.stuck is None else 0)
+        if r.tries == 1:
+            t_up = next(t for t, a, b, why in tr.transitions if why == "recovered")
+            assert t_up == pytest.approx(t_fall + cycles_to_done(m.skills[g], m.cycle) * m.cycle)
+    assert seen == {"GetUp_Front", "GetUp_Back"}
 
 
 @pytest.mark.slow
