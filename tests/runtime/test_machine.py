@@ -138,7 +138,9 @@ def test_stats_file_draws(world, tmp_path):
     p.write_text(json.dumps(tr.stats(ag.name)))
     stats, diags = load_stats(p, ag)
     assert not [d for d in diags if d.severity == "error"]
-    assert sum(v.get("count", 0) for v in stats.values()) == sum(tr.counts.values())
+    drawn = sum(v.get("count", 0) for v in stats.values()) + sum(v.get("count", 0) for v in stats.fall_switches.values())
+    assert drawn == sum(tr.counts.values())
+    assert set(stats.fall_switches) == {(a, b) for _, a, b, r in tr.transitions if r == "fall"}
 
 
 def test_same_seed_same_trace_per_cycle_or_segments(world):
