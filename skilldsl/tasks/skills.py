@@ -217,13 +217,22 @@ class WalkBack(WalkFront):
 
 
 class WalkSide(WalkFront):
-    """Metres sideways in 15 s, towards the skill's side (…_L: left, …_R: right)."""
+    """Metres sideways in 5 s of side-walking from Stand, towards the skill's side (…_L: left,
+    …_R: right); then the side walk must stop, as the behaviour uses it (short bursts, then
+    Stand, then a walk): 2 s of Stand and 2 s of WalkFront_S follow. A fall anywhere costs
+    FALL_COST metres. (Scored over 15 s alone, the optimised side walk of 0.394 m/s made A0's
+    robot fall in the Stand after it: docs/results.md, issue 9.)"""
 
     name = "walk_side"
+    seconds = 5.0
+    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
+    support = SUPPORT_FILES + ("walk.skill",)
+    FALL_COST = 3.0              # m: more than a side walk gains in 5 s
 
     def score(self, res):
         right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
-        return -res.lateral_m if right else res.lateral_m
+        m = -res.lateral_m if right else res.lateral_m
+        return m - self.FALL_COST if res.fell else m
 
 
 class Turn(SkillTask):
