@@ -19,8 +19,10 @@ TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) 
 
 def _add_task_args(p, params_help="parameter file (TOML or UT tab form): starting values"):
     p.add_argument("skillfile", help="the .skill file holding the skill, or an .agent file (task time_to_score)")
-    p.add_argument("--skill", required=True, help="the skill to optimise / evaluate, e.g. WalkFront_S "
-                                                   "(with an agent: the skill node)")
+    p.add_argument("--skill", help="the skill to optimise / evaluate, e.g. WalkFront_S "
+                                    "(with an agent: the skill node); required unless --behaviour")
+    p.add_argument("--behaviour", "--behavior", action="store_true",
+                   help="with an agent: optimise its behaviour's thresholds (the paper's A5) instead of a skill")
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
@@ -107,6 +109,15 @@ def _load_task(args):
     if not Path(args.skillfile).exists():
         return None, fail(f"{args.skillfile}: no such file")
     is_agent = Path(args.skillfile).suffix.lower() == ".agent"
+    if getattr(args, "behaviour", False):
+        if not is_agent:
+            return None, fail("--behaviour needs an .agent file (the behaviour it names is optimised)")
+        if args.skill:
+            return None, fail("give --skill or --behaviour, not both")
+        from ..tasks.score import TimeToScore
+        args.skill = TimeToScore.BEHAVIOUR
+    if not args.skill:
+        return None, fail("--skill is required (the skill to optimise)" + (" or --behaviour" if is_agent else ""))
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
     if is_agent or args.task == "time_to_score":
@@ -182,9 +193,14 @@ def _fmt_stats(s: dict, unit: str) -> str:
 
 
 def _command_line(args) -> str:
-    parts = ["skilldsl", "optimize", args.skillfile, "--skill", args.skill, "--task", args.task, "--algo", args.algo,
+    what = ["--behaviour"] if getattr(args, "behaviour", False) else ["--skill", args.skill]
+    parts = ["skilldsl", "optimize", args.skillfile, *what, "--task", args.task, "--algo", args.algo,
              "--budget", str(args.budget), "--popsize", str(args.popsize), "--avg", str(args.avg),
              "--seed", str(args.seed), "--out", str(args.out)]
+    if getattr(args, "cap", None):
+        parts += ["--cap", repr(args.cap)]
+    if getattr(args, "out_agent", None):
+        parts += ["--out-agent", str(args.out_agent)]
     if args.sigma0 != 1.0:
         parts += ["--sigma0", repr(args.sigma0)]
     if args.eval_timeout != EVAL_TIMEOUT:
@@ -246,12 +262,17 @@ def cmd_optimize(args) -> int:
 
 def _write_agent(args, summary) -> int:
     """The answer as the node's parameter file and a copy of the agent whose node uses it."""
-    from ..graph.decouple import with_params
+    from ..files import OutputRefused
+    from ..graph.decouple import with_behaviour, with_params
     try:
-        agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent)
-    except (OSError, ValueError) as e:
+        if args.skill == "behaviour":
+            agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent)
+        else:
+            agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent)
+    except (OSError, ValueError, OutputRefused) as e:
         return fail(str(e))
-    print(f"agent : {agent_path} (its {args.skill} runs {params_path})")
+    what = "behaviour" if args.skill == "behaviour" else args.skill
+    print(f"agent : {agent_path} (its {what} reads {params_path})")
     return 0
 
 

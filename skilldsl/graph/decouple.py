@@ -271,3 +271,63 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
         res.diagnostics.append(error("G182", f"cannot write {exc.filename or ''}: {exc.strerror}"))
         res.text = None
     return res
+
+
+def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, params: str | Path | None = None,
+                   allow=()) -> tuple[Path, Path]:
+    """Write a copy of the agent as `out_agent` whose BEHAVIOUR reads `values` (threshold ->
+    number) from its own behaviour file (`params`, default beside out_agent:
+    behaviour_NAME.toml), the role -> skill table copied from the agent's behaviour file.
+    Both files or neither; never onto a file the agent reads. Returns (agent file, behaviour
+    file); raises ValueError or OSError."""
+    import tomllib
+
+    from ..files import write_all
+    from ..lang.paramfile import format_toml
+    from .load import load_agent
+    src = Path(agent_path)
+    agent = load_agent(src, allow=allow)
+    ref = agent.behaviour
+    if ref is None or ref.path is None:
+        raise ValueError(f"agent {agent.name} has no BEHAVIOUR file to start from")
+    out = Path(out_agent)
+    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
+        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    bpath = Path(params) if params is not None else out.parent / f"behaviour_{out.stem.lower()}.toml"
+    try:
+        old = tomllib.loads(Path(ref.path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ValueError(f"cannot read the behaviour file {ref.path}: {exc}") from None
+    roles = old.get("skills", {}) if isinstance(old.get("skills"), dict) else {}
+    name = old["behaviour"] if isinstance(old.get("behaviour"), str) else str(ref.name)
+    body = format_toml({k: float(v) for k, v in dict(values).items()},
+                       f"{name} for agent {out.stem}: thresholds tuned under time-to-score (from agent {agent.name})")
+    head, _, rest = body.partition("[params]")
+    text = (head + f'behaviour = "{name}"\n\n[params]' + rest + "\n[skills]\n"
+            + "".join(f'{k} = "{v}"\n' for k, v in roles.items() if isinstance(v, str)))
+    from ..behaviours import parse_behaviour
+    _, bdiags = parse_behaviour(text, str(bpath), list(agent.nodes))
+    bad = [d for d in bdiags if d.is_error]
+    if bad:
+        raise ValueError(f"the behaviour's new thresholds would not load ({bad[0].code}: {bad[0].message}); "
+                         "nothing written")
+    with_path = os.path.relpath(bpath, out.parent).replace(os.sep, "/")
+    af = agent.file
+    nl = "\r\n" if "\r\n" in af.text else "\n"
+    stmts = af.statements
+    inline: dict = {}
+    skip = set()
+    for st in stmts:
+        if isinstance(st, AgentDecl):
+            sp = st.name.span
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
+        if isinstance(st, BehaviourStmt) and st.path_span is not None:
+            skip.add(st.path_span)
+            sp = st.path_span
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
+    _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
+    agent_text = _apply(af.text.splitlines(), inline, [], nl)
+    inputs = [src, ref.path] + [ls.file for ls in agent.loaded.values() if ls.file] + [
+        m.params_file for m in agent.nodes.values() if m.params_file is not None]
+    write_all([(bpath, text), (out, agent_text)], inputs, newline="")
+    return out, bpath

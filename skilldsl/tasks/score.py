@@ -177,19 +177,20 @@ class _Watch:
 
 
 def run_trial(agent, world, behaviour, seed: int, *, cap_s: float = CAP_S, record_paths: bool = False,
-              kick_skills=(), ball=BALL_START, robot=(*ROBOT_START, 0.0), skills=None) -> ScoreTrial:
+              kick_skills=(), ball=BALL_START, robot=(*ROBOT_START, 0.0), skills=None,
+              behaviour_values=None) -> ScoreTrial:
     """One time-to-score trial with built objects: `agent` (AgentGraph), `world` (Simulator),
     `behaviour(senses) -> object with reset(seed) and decide(view)` (a factory, given the
     trial's Senses). Places robot (x, y, yaw_deg) and ball (x, y) — the paper's protocol by
     default — runs the agent's skill machine and referees. `skills` overrides compiled skills by
-    node name (an optimiser's candidate)."""
+    node name, `behaviour_values` the behaviour's thresholds (an optimiser's candidates)."""
     import time
 
     from ..runtime.machine import SkillMachine
     wall0 = time.perf_counter()
     world.reset(seed, x=float(robot[0]), y=float(robot[1]), yaw=float(robot[2]))
     world.place_ball(ball)
-    beh = behaviour(seed)
+    beh = behaviour(seed) if behaviour_values is None else behaviour(seed, behaviour_values)
     machine = SkillMachine(agent, world, seed=seed, limit_s=cap_s, skills=skills)
     watch = _Watch(world, record_paths)
     trace = machine.run(beh.decide, until_s=cap_s, on_segment=watch)
@@ -240,10 +241,11 @@ def load_scoring(agent_path: str, *, truth: bool = False, robot_type: int = 0, n
     from ..sim import Simulator
     world = Simulator(robot_type=robot_type, noise=noise)
 
-    def factory(seed):
-        beh = spec.build(Senses(world, seed, noise=noise, truth=truth))
+    def factory(seed, values=None):
+        beh = spec.build(Senses(world, seed, noise=noise, truth=truth), values)
         beh.reset(seed)
         return beh
+    factory.spec = spec
     kicks = tuple(v for k, v in getattr(spec, "roles", {}).items() if k.startswith("kick") and v)
     return agent, world, factory, kicks
 
@@ -269,7 +271,8 @@ def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths
 
 class TimeToScore:
     """The time-to-score task for the optimiser (the paper's Section 4): the candidate's values
-    go into one skill node of the agent (`node`); every other node keeps its own. Fitness is
+    go into one skill node of the agent (`node`), or, with node "behaviour", into the
+    behaviour's thresholds (the paper's A5, tuned by hand there); everything else keeps its own. Fitness is
     the negative time to score (the harness maximises), so a cap costs -300.
 
         task = TimeToScore("library/agents/A0.agent", "WalkFront_S")
@@ -283,6 +286,8 @@ class TimeToScore:
     penalty = -CAP_S               # a simulation that raised scores as a cap
     blowup = 1e6
     heading_limit_deg = None
+
+    BEHAVIOUR = "behaviour"        # `node` for the behaviour's thresholds instead of a skill
 
     def __init__(self, agent_path: str, node: str, *, cap_s: float = CAP_S, truth: bool = False):
         self.agent_path = str(agent_path)
@@ -300,6 +305,8 @@ class TimeToScore:
             agent, _, _, _ = load_scoring(agent_path)
         except ScoreSetupError as exc:
             return None, list(exc.diagnostics)
+        if node == cls.BEHAVIOUR:
+            return cls(agent_path, node, **kw), []
         n = agent.nodes.get(node)
         if n is None or n.loaded is None or n.loaded.template is None:
             return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
@@ -317,11 +324,18 @@ class TimeToScore:
 
     def space(self):
         """The node's parameters, its own values (the agent's parameter file) as the defaults."""
-        agent = self._setup()[0]
+        agent, _, factory, _ = self._setup()
+        if self.node == self.BEHAVIOUR:
+            return factory.spec.space
         return agent.nodes[self.node].param_space()
 
     def env(self, x) -> dict:
-        agent = self._setup()[0]
+        agent, _, factory, _ = self._setup()
+        if self.node == self.BEHAVIOUR:
+            sp = factory.spec.space
+            if isinstance(x, dict):
+                return {**factory.spec.values, **x}
+            return {**factory.spec.values, **dict(zip(sp.names, np.asarray(x, dtype=float).ravel().tolist()))}
         node = agent.nodes[self.node]
         vals = node.values()
         if isinstance(x, dict):
@@ -335,8 +349,20 @@ class TimeToScore:
     def evaluate(self, x, seed: int):
         from .base import Evaluation
         agent, world, factory, kicks = self._setup()
-        compiled = agent.nodes[self.node].loaded.template.compile(self.env(x))
-        r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks, skills={self.node: compiled})
+        if self.node == self.BEHAVIOUR:
+            from ..behaviours.params import CONSISTENCY
+            vals = self.env(x)
+            broken = [msg for ok, msg in CONSISTENCY if not ok(vals)]
+            if broken:       # thresholds the behaviour file would refuse: scored as the cap, not simulated
+                return Evaluation(-self.cap_s, {"fell": False, "falls": 0, "outcome": "inconsistent",
+                                                "scored": False, "time_s": self.cap_s, "kicks": 0,
+                                                "inconsistent": broken[0]})
+            r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
+                          behaviour_values=vals)
+        else:
+            compiled = agent.nodes[self.node].loaded.template.compile(self.env(x))
+            r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
+                          skills={self.node: compiled})
         # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the
         # harness's "fell" (the run could not go on)
         return Evaluation(-float(r.time_s), {"fell": r.outcome == "stuck", "falls": r.falls, "outcome": r.outcome,

@@ -64,3 +64,48 @@ def test_agent_options_are_checked(tmp_path, capsys):
     assert main(["optimize", "library/skills/walk.skill", "--skill", "WalkFront_S", "--cap", "5",
                  "--out", str(tmp_path / "r2")]) != 0
     assert "--cap" in capsys.readouterr().err
+
+
+def test_optimize_the_behaviour_writes_an_agent_with_its_own_behaviour_file(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["optimize", A0, "--behaviour", "--budget", "2", "--popsize", "2", "--avg", "1", "--cap", "3",
+               "--sigma0", "0.01",
+               "--workers", "1", "-q", "--out", str(out), "--out-agent", str(tmp_path / "A5.agent")])
+    assert rc == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["task_config"]["skill"] == "behaviour" and "approach_dist" in s["params"]
+    g = load_agent(tmp_path / "A5.agent")
+    assert g.name == "A5" and g.behaviour.path == (tmp_path / "behaviour_a5.toml")
+    from skilldsl.behaviours import load_behaviour
+    spec, diags = load_behaviour(g.behaviour.path, list(g.nodes))
+    assert not [d for d in diags if d.severity == "error"]
+    assert spec.values["approach_dist"] == pytest.approx(s["params"]["approach_dist"])
+    assert spec.skills == load_behaviour(None, list(g.nodes))[0].skills
+    assert (out / "command.txt").read_text().count("--behaviour") >= 1
+
+
+def test_behaviour_needs_an_agent_and_excludes_skill(tmp_path, capsys):
+    assert main(["optimize", "library/skills/walk.skill", "--behaviour", "--out", str(tmp_path / "r")]) != 0
+    assert "--behaviour needs an .agent" in capsys.readouterr().err
+    assert main(["optimize", A0, "--behaviour", "--skill", "WalkFront_S", "--out", str(tmp_path / "r")]) != 0
+    assert "not both" in capsys.readouterr().err
+    assert main(["optimize", A0, "--out", str(tmp_path / "r")]) != 0
+    assert "--skill is required" in capsys.readouterr().err
+
+
+def test_inconsistent_thresholds_are_scored_as_the_cap_without_simulating():
+    t, _ = TimeToScore.load(A0, "behaviour", cap_s=50.0)
+    vals = dict(zip(t.space().names, t.space().defaults))
+    vals["align_hyst_deg"] = vals["align_deg"] + 1.0
+    ev = t.evaluate(vals, 0)
+    assert ev.fitness == -50.0 and ev.info["outcome"] == "inconsistent"
+
+
+def test_an_inconsistent_answer_is_not_written(tmp_path):
+    from skilldsl.graph.decouple import with_behaviour
+    t, _ = TimeToScore.load(A0, "behaviour")
+    vals = dict(zip(t.space().names, t.space().defaults))
+    vals["turn_off_deg"] = vals["turn_on_deg"] + 5
+    with pytest.raises(ValueError, match="B010"):
+        with_behaviour(A0, vals, tmp_path / "A5.agent")
+    assert not list(tmp_path.iterdir())
