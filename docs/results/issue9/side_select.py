@@ -7,37 +7,23 @@ figure uses. Keep the fastest with at most 1 fall and at most 1 veer (|heading| 
 It is then measured on the 30 held-out runs: heldout.py --seed 0.
 
     python docs/results/issue9/side_select.py runs/i9-side-15000 > selection.json
+
+Its figures (docs/results/issue9/side/selection.json) were measured at 64c551e, on the 15 s
+walk_side task; since 3e518cd that task stops the side walk, so a rerun measures that instead.
 """
-import collections
 import json
-import re
 import sys
 
 import numpy as np
 
-from skilldsl.optimize.harness import derive_seed
+from candidates import SELECTION_SEEDS, search_candidates
 from skilldsl.tasks import make_task
 
-run = sys.argv[1]
-rows = [json.loads(line) for line in open(f"{run}/evaluations.jsonl")]
-groups = collections.defaultdict(list)
-for r in rows:
-    if r["phase"] == "search":
-        groups[(r["gen"], r["cand"])].append(r)
-cands = sorted(((float(np.mean([r["fitness"] for r in v])), k, v[0]["params"]) for k, v in groups.items()
-                if not any(r["info"]["fell"] for r in v) and max(abs(r["info"]["turn_deg"]) for r in v) <= 20),
-               key=lambda c: -c[0])[:8]
-template = open("library/skills/side.skill").read()
+straight = lambda runs: not any(r["info"]["fell"] for r in runs) and max(abs(r["info"]["turn_deg"]) for r in runs) <= 20  # noqa: E731
+task, _ = make_task("walk_side", "library/skills/side.skill", "Side_L")
 out = []
-for mean10, (gen, cand), params in cands:
-    text = template
-    for name, value in params.items():
-        text = re.sub(rf"PARAM \${name} = \S+", f"PARAM ${name} = {value!r}", text)
-    path = "/tmp/side_select_candidate.skill"
-    open(path, "w").write(text)
-    task, _ = make_task("walk_side", path, "Side_L")
-    sp = task.space()
-    ev = task.evaluate_many(sp.mapping(sp.defaults), [derive_seed(1, 4, i) for i in range(30)])
+for mean10, (gen, cand), params in search_candidates(sys.argv[1], 8, keep=straight):
+    ev = task.evaluate_many(params, SELECTION_SEEDS)
     row = {"generation": gen, "candidate": cand, "search_mean_10_runs": mean10,
            "selection_mean_m": float(np.mean([e.fitness for e in ev])),
            "selection_falls": sum(bool(e.info["fell"]) for e in ev),

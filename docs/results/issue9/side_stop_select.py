@@ -7,28 +7,18 @@ Keep the fastest with at most 1 fall and at most 1 veer; it is then measured on 
 
     python docs/results/issue9/side_stop_select.py runs/i9-side-stop-15000 > docs/results/issue9/side_stop/selection.json
 """
-import collections
 import json
 import sys
 
 import numpy as np
 
-from skilldsl.optimize.harness import derive_seed
+from candidates import SELECTION_SEEDS, search_candidates
 from skilldsl.tasks import make_task
 
-run = sys.argv[1]
-rows = [json.loads(line) for line in open(f"{run}/evaluations.jsonl")]
-groups = collections.defaultdict(list)
-for r in rows:
-    if r["phase"] == "search":
-        groups[(r["gen"], r["cand"])].append(r)
-cands = sorted(((float(np.mean([r["fitness"] for r in v])), k, v[0]["params"]) for k, v in groups.items()
-                if not any(r["info"]["fell"] for r in v)), key=lambda c: -c[0])[:12]
 task, _ = make_task("walk_side", "library/skills/side.skill", "Side_L")
-seeds = [derive_seed(1, 4, i) for i in range(30)]
 out = []
-for mean10, (gen, cand), params in cands:
-    evs = task.evaluate_many(params, seeds)
+for mean10, (gen, cand), params in search_candidates(sys.argv[1], 12):
+    evs = task.evaluate_many(params, SELECTION_SEEDS)
     f = [e.fitness for e in evs]
     falls = sum(e.info["fell"] for e in evs)
     veers = sum(abs(e.info["turn_deg"]) > 45 for e in evs)

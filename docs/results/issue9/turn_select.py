@@ -11,45 +11,29 @@ Keep the fastest candidate with at most 1 fall in each. It is then measured on h
 heldout.py --seed 0, and transitions.py on seeds 100-129.
 
     python docs/results/issue9/turn_select.py runs/i9-turn-15000 > selection.json
+
+Its figures (docs/results/issue9/turn/selection.json) were measured at 71b2f6f, on the 10 s turn
+task; since 2f1eafb that task stops the turn, so a rerun measures that instead.
 """
-import collections
 import json
-import re
 import sys
 
 import numpy as np
 
-from skilldsl.optimize.harness import derive_seed
+from candidates import SELECTION_SEEDS, search_candidates
 from skilldsl.runtime import run_many
 from skilldsl.sim import Simulator
-from skilldsl.sim.load import compile_file, library_skills
 from skilldsl.tasks import make_task
 
-run = sys.argv[1]
-rows = [json.loads(line) for line in open(f"{run}/evaluations.jsonl")]
-groups = collections.defaultdict(list)
-for r in rows:
-    if r["phase"] == "search":
-        groups[(r["gen"], r["cand"])].append(r)
-cands = sorted(((float(np.mean([r["fitness"] for r in v])), k, v[0]["params"]) for k, v in groups.items()
-                if not any(r["info"]["fell"] for r in v)), key=lambda c: -c[0])[:12]
 sim = Simulator()
-lib = library_skills()
-template = open("library/skills/turn.skill").read()
+task, _ = make_task("turn", "library/skills/turn.skill", "Turn_L")
 out = []
-for mean10, (gen, cand), params in cands:
-    text = template
-    for name, value in params.items():
-        text = re.sub(rf"PARAM \${name} = \S+", f"PARAM ${name} = {value!r}", text)
-    path = "/tmp/turn_select_candidate.skill"
-    open(path, "w").write(text)
-    sk = {**lib, **compile_file(path)[0]}
+for mean10, (gen, cand), params in search_candidates(sys.argv[1], 12):
+    sk = task.compile_skills(params)          # the candidate Turn_L, the library's Stand and walk
     stop = run_many(sim, sk, [("Stand", 0.5), ("Turn_L", 2.0), ("Stand", 3.0)], list(range(200, 230)), recover=False)
     walk = run_many(sim, sk, [("Stand", 0.5), ("Turn_L", 2.0), ("WalkFront_S", 5.0)], list(range(200, 230)),
                     recover=False)
-    task, _ = make_task("turn", path, "Turn_L")
-    sp = task.space()
-    ev = task.evaluate_many(sp.mapping(sp.defaults), [derive_seed(1, 4, i) for i in range(30)])
+    ev = task.evaluate_many(params, SELECTION_SEEDS)
     row = {"generation": gen, "candidate": cand, "search_mean_10_runs": mean10,
            "selection_rate": float(np.mean([e.fitness for e in ev])), "selection_task_falls": sum(e.info["fell"] for e in ev),
            "stop_falls": sum(r.fell for r in stop), "to_walk_falls": sum(r.fell for r in walk), "params": params}
