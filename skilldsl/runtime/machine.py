@@ -74,44 +74,62 @@ class Trace:
     def stats(self, agent_name: str | None = None) -> dict:
         """Transition counts, falls per transition and per skill, time shares: the stats JSON of
         `skilldsl graph render AGENT --stats FILE` (docs/agents.md, "Numbers on edges")."""
-        return stats_json([self], agent_name)
+        return stats_json([self.record()], agent_name)
+
+    def record(self) -> tuple:
+        """(counts, edge_falls, transitions, time_in, falls): what stats_json reads."""
+        return self.counts, self.edge_falls, self.transitions, self.time_in, self.falls
 
 
-def stats_json(traces, agent_name: str | None = None) -> dict:
-    """One stats JSON over many traces (trials)."""
-    counts: dict = {}
-    efalls: dict = {}
-    reasons: dict = {}
-    time_in: dict = {}
-    entered: dict = {}
-    skill_falls: dict = {}
-    for tr in traces:
-        for k, v in tr.counts.items():
-            counts[k] = counts.get(k, 0) + v
-        for k, v in tr.edge_falls.items():
-            efalls[k] = efalls.get(k, 0) + v
-        for _, a, b, r in tr.transitions:
-            if r == "fall":
-                reasons[(a, b)] = "fall"
-        for k, v in tr.time_in.items():
-            time_in[k] = time_in.get(k, 0.0) + v
-        for k, v in tr.entered.items():
-            entered[k] = entered.get(k, 0) + v
-        for _, s, _, _ in tr.falls:
-            skill_falls[s] = skill_falls.get(s, 0) + 1
-    total = sum(time_in.values()) or 1.0
+def _is_fall_reason(reason) -> bool:
+    return isinstance(reason, str) and "fall" in reason.lower()
+
+
+def stats_json(records, agent_name: str | None = None) -> dict:
+    """One stats JSON over many runs. Each record is (counts {(from, to): n}, edge_falls
+    {(from, to): falls in the skill it entered}, log [(t, from, to, reason)], time_in {skill: s},
+    fall_log [(t, skill, direction, edge)]): a Trace's `record()`, or a stored trial's fields.
+
+    A transition's "falls" counts the falls in the skill it entered; "reason": "fall" marks a
+    switch made because the robot fell (to a get-up), as the log tells. A skill's "entered"
+    counts the transitions into it from another skill, its "falls" the falls that began in it."""
+    counts: dict[tuple, int] = {}
+    falls_on: dict[tuple, int] = {}
+    by_fall: dict[tuple, int] = {}
+    time_in: dict[str, float] = {}
+    skill_falls: dict[str, int] = {}
+    for c, ef, log, ti, fl in records:
+        for k, v in c.items():
+            counts[k] = counts.get(k, 0) + int(v)
+        for k, v in ef.items():
+            falls_on[k] = falls_on.get(k, 0) + int(v)
+        for _, a, b, reason in log:
+            if _is_fall_reason(reason):
+                by_fall[(a, b)] = by_fall.get((a, b), 0) + 1
+        for k, v in ti.items():
+            time_in[k] = time_in.get(k, 0.0) + float(v)
+        for entry in fl:
+            skill_falls[entry[1]] = skill_falls.get(entry[1], 0) + 1
+    for k in by_fall:                     # a fall switch the counts did not hold
+        counts.setdefault(k, by_fall[k])
     rows = []
-    for (a, b), c in counts.items():
-        row = {"from": a, "to": b, "count": c, "falls": efalls.get((a, b), 0)}
-        if (a, b) in reasons:
+    for (a, b), c in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])):
+        row = {"from": a, "to": b, "count": c, "falls": falls_on.get((a, b), 0)}
+        if by_fall.get((a, b)):
             row["reason"] = "fall"
+            if by_fall[(a, b)] < c:       # some of them were ordinary edges
+                row["fall_switches"] = by_fall[(a, b)]
         rows.append(row)
-    skills = [{"name": n, "time_s": round(t, 3), "share": round(t / total, 4), "entered": entered.get(n, 0),
-               "falls": skill_falls.get(n, 0)} for n, t in sorted(time_in.items(), key=lambda kv: -kv[1])]
+    entered: dict[str, int] = {}
+    for (a, b), c in counts.items():
+        if a != b:
+            entered[b] = entered.get(b, 0) + c
+    names = list(dict.fromkeys([*sorted(time_in, key=lambda k: -time_in[k]), *entered, *skill_falls]))
+    total = sum(time_in.values()) or 1.0
+    skills = [{"name": n, "time_s": round(time_in.get(n, 0.0), 3), "share": round(time_in.get(n, 0.0) / total, 4),
+               "entered": entered.get(n, 0), "falls": skill_falls.get(n, 0)} for n in names]
     out = {"transitions": rows, "skills": skills}
-    if agent_name:
-        out = {"agent": agent_name, **out}
-    return out
+    return {"agent": agent_name, **out} if agent_name else out
 
 
 class SkillMachine:

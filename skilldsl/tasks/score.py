@@ -45,6 +45,10 @@ class ScoreTrial:
     def scored(self) -> bool:
         return self.outcome == "goal"
 
+    def record(self) -> tuple:
+        """(counts, edge_falls, log, time_in, fall_log): what the machine's stats_json reads."""
+        return self.transitions, self.edge_falls, self.log, self.time_in, self.fall_log
+
     def to_json(self, paths: bool = False) -> dict:
         out = {"seed": self.seed, "time_s": round(self.time_s, 3), "outcome": self.outcome, "scored": self.scored,
                "falls": self.falls, "kicks": self.kicks, "kick_ins": self.kick_ins,
@@ -84,16 +88,12 @@ def summarise(trials: list[ScoreTrial]) -> dict:
     time share per skill and transition counts over all trials."""
     times = np.array([t.time_s for t in trials], dtype=float)
     n = len(trials)
+    from ..runtime.machine import stats_json
+    st = stats_json([t.record() for t in trials])
     total_time: dict[str, float] = {}
-    counts: dict[tuple, int] = {}
-    falls_on: dict[tuple, int] = {}
     for t in trials:
         for k, v in t.time_in.items():
             total_time[k] = total_time.get(k, 0.0) + v
-        for k, v in t.transitions.items():
-            counts[k] = counts.get(k, 0) + v
-        for k, v in t.edge_falls.items():
-            falls_on[k] = falls_on.get(k, 0) + v
     all_time = sum(total_time.values()) or 1.0
     return {
         "runs": n,
@@ -109,8 +109,7 @@ def summarise(trials: list[ScoreTrial]) -> dict:
         "min_s": float(times.min()) if n else math.nan,
         "max_s": float(times.max()) if n else math.nan,
         "share": {k: v / all_time for k, v in sorted(total_time.items(), key=lambda kv: -kv[1])},
-        "transitions": [{"from": a, "to": b, "count": c, "falls": falls_on.get((a, b), 0)}
-                        for (a, b), c in sorted(counts.items(), key=lambda kv: -kv[1])],
+        "transitions": st["transitions"],
         "sim_seconds": float(sum(t.sim_seconds for t in trials)),
         "wall_seconds": float(sum(t.wall_seconds for t in trials)),
     }

@@ -35,56 +35,14 @@ FIELD_GREEN, LINE_WHITE = "#3f8f3f", "#f4f4f4"
 # ---------------------------------------------------------------------------------------------
 # stats.json
 
-def _is_fall_reason(reason) -> bool:
-    return isinstance(reason, str) and "fall" in reason.lower()
-
-
 def run_stats(trials: Iterable[ScoreTrial], agent: str) -> dict:
     """{"agent", "runs", "transitions": [{"from", "to", "count", "falls"[, "reason": "fall"]}],
-    "skills": [{"name", "time_s", "share", "entered", "falls"}]} over all trials.
-
-    A transition's "falls" counts the falls in the skill it entered (ScoreTrial.edge_falls);
-    "reason": "fall" marks a switch the machine made because the robot fell (to a get-up), as its
-    log tells (a log entry whose reason names a fall). A skill's "entered" counts the transitions
-    into it from another skill; its "falls" the falls that began in it (ScoreTrial.fall_log)."""
+    "skills": [{"name", "time_s", "share", "entered", "falls"}]} over all trials: the skill
+    machine's stats JSON (skilldsl.runtime.machine.stats_json) from the trials' records."""
+    from ..runtime.machine import stats_json
     trials = list(trials)
-    counts: dict[tuple, int] = {}
-    falls_on: dict[tuple, int] = {}
-    by_fall: dict[tuple, int] = {}
-    time_in: dict[str, float] = {}
-    skill_falls: dict[str, int] = {}
-    for t in trials:
-        for k, v in t.transitions.items():
-            counts[k] = counts.get(k, 0) + int(v)
-        for k, v in t.edge_falls.items():
-            falls_on[k] = falls_on.get(k, 0) + int(v)
-        for _, a, b, reason in t.log:
-            if _is_fall_reason(reason):
-                by_fall[(a, b)] = by_fall.get((a, b), 0) + 1
-        for k, v in t.time_in.items():
-            time_in[k] = time_in.get(k, 0.0) + float(v)
-        for entry in t.fall_log:
-            skill = entry[1]
-            skill_falls[skill] = skill_falls.get(skill, 0) + 1
-    for k in by_fall:                     # a fall switch the trial's transitions did not count
-        counts.setdefault(k, by_fall[k])
-    rows = []
-    for (a, b), c in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])):
-        row = {"from": a, "to": b, "count": c, "falls": falls_on.get((a, b), 0)}
-        if by_fall.get((a, b)):
-            row["reason"] = "fall"
-            if by_fall[(a, b)] < c:       # some of them were ordinary edges
-                row["fall_switches"] = by_fall[(a, b)]
-        rows.append(row)
-    entered: dict[str, int] = {}
-    for (a, b), c in counts.items():
-        if a != b:
-            entered[b] = entered.get(b, 0) + c
-    names = list(dict.fromkeys([*sorted(time_in, key=lambda k: -time_in[k]), *entered, *skill_falls]))
-    total = sum(time_in.values()) or 1.0
-    skills = [{"name": n, "time_s": round(time_in.get(n, 0.0), 3), "share": round(time_in.get(n, 0.0) / total, 4),
-               "entered": entered.get(n, 0), "falls": skill_falls.get(n, 0)} for n in names]
-    return {"agent": agent, "runs": len(trials), "transitions": rows, "skills": skills}
+    st = stats_json([t.record() for t in trials], agent)
+    return {"agent": agent, "runs": len(trials), "transitions": st["transitions"], "skills": st["skills"]}
 
 
 # ---------------------------------------------------------------------------------------------
