@@ -60,7 +60,6 @@ class Trace:
     transitions: list = field(default_factory=list)   # (t, from, to, reason)
     falls: list = field(default_factory=list)         # (t, skill, direction, (from, to) that entered it or None)
     time_in: dict = field(default_factory=dict)       # skill -> seconds
-    entered: dict = field(default_factory=dict)       # skill -> times entered (the initial skill counts once)
     counts: dict = field(default_factory=dict)        # (from, to) -> count
     edge_falls: dict = field(default_factory=dict)    # (from, to) -> falls in the skill that transition entered
     stuck: str | None = None                          # why the run ended before its time, if it did
@@ -156,7 +155,6 @@ class SkillMachine:
         self.route = route_table(agent)
         self.anytime = {k: e.anytime for k, e in agent.edges.items()}
         self.anytime_out = {n: any(e.anytime for (a, _), e in agent.edges.items() if a == n) for n in agent.nodes}
-        self.getups = set(getattr(agent, "getups", ()) or ())
         self.trial = Trial(world, seed, segments=segments, limit_s=limit_s)
         self.cycle = self.trial.cycle
         self.decide_cycles = max(1, int(round(decide_period / self.cycle)))
@@ -165,13 +163,11 @@ class SkillMachine:
         self.trace = Trace()
         self.current = agent.initial
         self.entered_by: tuple | None = None
-        self.entered_k = 0
         self.tries = 0
         self.phase: str | None = None        # None, or a recovery in progress: "getup" | "settle"
         self.settle_end_k = 0
         self.settle_cycles = max(1, int(round(settle / self.cycle)))
         self.trial.set_skill(self.skills[self.current])
-        self.trace.entered[self.current] = 1
 
     # -- state ---------------------------------------------------------------------------------
     @property
@@ -235,10 +231,8 @@ class SkillMachine:
         tr = self.trace
         tr.transitions.append((round(self.time, 4), src, dst, reason))
         tr.counts[(src, dst)] = tr.counts.get((src, dst), 0) + 1
-        tr.entered[dst] = tr.entered.get(dst, 0) + 1
         self.current = dst
         self.entered_by = (src, dst)
-        self.entered_k = self.trial.k
         self.trial.set_skill(self.skills[dst])
 
     def _on_fall(self, t_fall: float) -> bool:
@@ -248,7 +242,7 @@ class SkillMachine:
         tr.falls.append((round(t_fall, 4), self.current, direction, self.entered_by))
         if self.entered_by is not None:
             tr.edge_falls[self.entered_by] = tr.edge_falls.get(self.entered_by, 0) + 1
-        g = self.agent.getup_for(direction) if hasattr(self.agent, "getup_for") else None
+        g = self.agent.getup_for(direction)
         if g is None:
             tr.stuck = f"fell to the {direction} in {self.current}; the agent has no get-up for it"
             return False

@@ -252,17 +252,22 @@ def load_scoring(agent_path: str, *, truth: bool = False, robot_type: int = 0, n
 _CACHE: dict = {}
 
 
-def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths: bool = False,
-                cap_s: float = CAP_S) -> ScoreTrial:
-    """One time-to-score trial of the agent in `agent_path`, seeded. Picklable (a module-level
-    function of plain arguments): the process pool and Dask call it. The agent, its skills, its
-    behaviour and the world are built once per process and cached."""
+def _scoring(agent_path: str, truth: bool):
+    """load_scoring's objects for this process, built once (one agent at a time)."""
     import os
     key = (os.path.abspath(agent_path), bool(truth))
     if key not in _CACHE:
         _CACHE.clear()
         _CACHE[key] = load_scoring(agent_path, truth=truth)
-    agent, world, factory, kicks = _CACHE[key]
+    return _CACHE[key]
+
+
+def score_trial(agent_path: str, seed: int, *, truth: bool = False, record_paths: bool = False,
+                cap_s: float = CAP_S) -> ScoreTrial:
+    """One time-to-score trial of the agent in `agent_path`, seeded. Picklable (a module-level
+    function of plain arguments): the process pool and Dask call it. The agent, its skills, its
+    behaviour and the world are built once per process and cached."""
+    agent, world, factory, kicks = _scoring(agent_path, truth)
     res = run_trial(agent, world, factory, seed, cap_s=cap_s, record_paths=record_paths, kick_skills=kicks)
     res.trace = None          # everything a report needs is in the result's own fields: keep the pickle small
     return res
@@ -301,7 +306,7 @@ class TimeToScore:
         node one of its skills with a template (an alias of a loaded skill counts)."""
         from ..diagnostics import did_you_mean, error
         try:
-            agent, _, _, _ = load_scoring(agent_path)
+            agent = _scoring(agent_path, kw.get("truth", False))[0]
         except ScoreSetupError as exc:
             return None, list(exc.diagnostics)
         if node == cls.BEHAVIOUR:
@@ -313,13 +318,7 @@ class TimeToScore:
         return cls(agent_path, node, **kw), []
 
     def _setup(self):
-        import os
-        key = (os.path.abspath(self.agent_path), self.truth)
-        if key not in _CACHE:
-            _CACHE.clear()
-            _CACHE[key] = load_scoring(self.agent_path, truth=self.truth)
-        agent, world, factory, kicks = _CACHE[key]
-        return agent, world, factory, kicks
+        return _scoring(self.agent_path, self.truth)
 
     def space(self):
         """The node's parameters, its own values (the agent's parameter file) as the defaults."""
