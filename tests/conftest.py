@@ -31,3 +31,17 @@ def check_diagnostics(diags, text: str, path: str, families: str) -> None:
 @pytest.fixture(scope="session")
 def well_formed():
     return check_diagnostics
+
+
+@pytest.fixture(scope="module")
+def world():
+    """The simulated world (robot type 0, noise on), one per test module."""
+    from skilldsl.sim import Simulator
+    return Simulator(robot_type=0, noise=True)
+
+
+@pytest.fixture(scope="module")
+def skills():
+    """The library's skills, compiled for robot type 0."""
+    from skilldsl.sim.load import library_skills
+    return library_skills(0)

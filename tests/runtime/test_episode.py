@@ -9,18 +9,6 @@ from skilldsl.robot import load_robot
 from skilldsl.runtime import Servo, run_many, run_plan
 from skilldsl.runtime.build import skill_from_frames
 from skilldsl.runtime.player import KeyframePlayer
-from skilldsl.sim import Simulator
-from skilldsl.sim.load import library_skills
-
-
-@pytest.fixture(scope="module")
-def world():
-    return Simulator(robot_type=0, noise=True)
-
-
-@pytest.fixture(scope="module")
-def skills():
-    return library_skills(0)
 
 
 def _same(a, b):

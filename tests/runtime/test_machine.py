@@ -8,20 +8,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from skilldsl.graph.load import load_agent_text
+from skilldsl.graph.load import load_agent, load_agent_text
 from skilldsl.graph.render import load_stats
 from skilldsl.runtime.machine import MachineError, SkillMachine
-from skilldsl.sim import Simulator
 
 EPS = 1e-9
 CYCLE = 0.02
 FALLS = "USE GetUp_Front, GetUp_Back\nON FALL FRONT -> GetUp_Front\nON FALL BACK -> GetUp_Back\n" \
         "GetUp_Front -> Stand\nGetUp_Back -> Stand\n"
 
-
-@pytest.fixture(scope="module")
-def world():
-    return Simulator(robot_type=0)
 
 
 def agent_of(body: str, name="T"):
@@ -58,8 +53,7 @@ def check_trace(agent, machine, trace):
 
 
 def test_kick_is_reached_through_stand(world):
-    ag = load_agent_text(open("library/agents/A0.agent").read(), "library/agents/A0.agent",
-                         base_dir="library/agents")
+    ag = load_agent("library/agents/A0.agent")
     world.reset(4)
     m = SkillMachine(ag, world, seed=4)
     wants = iter(["WalkFront_S"] * 20 + ["Kick_L"] * 200)
@@ -128,8 +122,7 @@ def test_unknown_wanted_skill_is_a_clear_error(world):
 
 def test_stats_file_draws(world, tmp_path):
     import json
-    ag = load_agent_text(open("library/agents/A0.agent").read(), "library/agents/A0.agent",
-                         base_dir="library/agents")
+    ag = load_agent("library/agents/A0.agent")
     world.reset(1)
     m = SkillMachine(ag, world, seed=1)
     wants = iter((["WalkFront_S"] * 15 + ["Turn_L"] * 15 + ["Kick_R"] * 15) * 20)
@@ -144,8 +137,7 @@ def test_stats_file_draws(world, tmp_path):
 
 
 def test_same_seed_same_trace_per_cycle_or_segments(world):
-    ag = load_agent_text(open("library/agents/A0.agent").read(), "library/agents/A0.agent",
-                         base_dir="library/agents")
+    ag = load_agent("library/agents/A0.agent")
     out = []
     for segments in (True, False, True):
         world.reset(7)

@@ -11,16 +11,6 @@ from skilldsl.tasks import falls as F
 HELD_OUT = range(100, 130)          # the get-ups were tuned on falls from seeds 1000-1059
 
 
-@pytest.fixture(scope="module")
-def world():
-    from skilldsl.sim import Simulator
-    return Simulator(robot_type=0, noise=True)
-
-
-@pytest.fixture(scope="module")
-def skills():
-    from skilldsl.sim.load import library_skills
-    return library_skills(0)
 
 
 def test_seeds_parse():
