@@ -189,8 +189,18 @@ class SkillTask(Task):
 
     def describe(self):
         return {**super().describe(), "skill": self.skill, "robot_type": self.robot_type, "noise": self.noise,
-                "seconds": self.seconds, "files": sorted(self.files), "files_sha1": self._key,
+                "seconds": self.seconds, "files": sorted(map(_shown, self.files)), "files_sha1": self._key,
                 "base_values": self.base_values}
+
+
+def _shown(path: str) -> str:
+    """A task file as a run folder records it: the standard library's as library/..., wherever
+    it is installed (so a run's config is the same on every machine), the user's as given."""
+    from ..resources import library_path
+    try:
+        return "library/" + Path(path).resolve().relative_to(library_path().resolve()).as_posix()
+    except ValueError:
+        return str(path)
 
 
 class WalkFront(SkillTask):
