@@ -112,3 +112,10 @@ def test_a_fall_costs_time_in_walk_front():
 def test_registry():
     assert set(TASKS) == {"walk_front", "walk_back", "walk_side", "turn", "kick"}
     assert all(np.isfinite(c.penalty) for c in TASKS.values())
+
+
+def test_a_run_records_library_files_wherever_the_library_is_installed():
+    t, _ = make_task("turn", SK("turn.skill"), "Turn_L")
+    files = t.describe()["files"]
+    assert "library/skills/stand.skill" in files and "library/skills/walk.skill" in files
+    assert all(f.startswith("library/skills/") for f in files), files   # SK() gives an absolute path
