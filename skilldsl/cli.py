@@ -17,6 +17,7 @@ COMMAND_MODULES = [
     "interop",    # import, export (UT Austin Villa .skl, FC Portugal XML)
     "seeds",      # seedcheck
     "score",      # score (time to score, the paper's Table 3)
+    "progression",  # progression (the paper's A0 -> A5 sequence)
 ]
 
 

@@ -28,6 +28,7 @@ CLI_TO_API = {
     "export": ["load_file", "export_skl", "export_fcp"],
     "seedcheck": ["run_seed_checks"],
     "score": ["score_trial", "summarise_scores", "SkillMachine", "load_behaviour", "make_executor"],
+    "progression": ["load_agent", "decouple", "run_optimization", "make_executor", "load_behaviour"],
 }
 
 

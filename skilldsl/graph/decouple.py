@@ -144,13 +144,14 @@ def _apply(lines, inline, inserts, nl) -> str:
 
 
 def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path, *,
-                params: str | Path | None = None, note: str = "", allow=()) -> tuple[Path, Path]:
+                params: str | Path | None = None, note: str = "", allow=(),
+                comment: str | None = None) -> tuple[Path, Path]:
     """Write a copy of the agent as `out_agent` (AGENT named after its file) in which skill
     `node` runs `values` from its own parameter file (`params`, default beside out_agent:
     walk_front_s.toml for WalkFront_S): the optimiser's answer, ready for the next step of the
     progression. Every other line is kept; relative paths are rebased. Both files or neither;
-    never onto a file the agent reads. Returns (agent file, parameter file); raises ValueError
-    (with what is wrong) or OSError."""
+    never onto a file the agent reads. `comment` replaces the agent's leading comment block.
+    Returns (agent file, parameter file); raises ValueError (with what is wrong) or OSError."""
     from ..files import write_all
     from ..lang.paramfile import format_toml
     from .load import load_agent
@@ -189,7 +190,7 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
         after = last_line(Alias) or last_line(Initial) or last_line(Use) or last_line(AgentDecl)
         inserts.append((after, f'SKILL {node} WITH "{with_path}"'))
     _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
-    text = _apply(lines, inline, inserts, nl)
+    text = with_comment(_apply(lines, inline, inserts, nl), comment)
     inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
         m.params_file for m in agent.nodes.values() if m.params_file is not None]
     if agent.behaviour is not None and agent.behaviour.path is not None:
@@ -274,7 +275,7 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
 
 
 def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, params: str | Path | None = None,
-                   allow=()) -> tuple[Path, Path]:
+                   allow=(), comment: str | None = None) -> tuple[Path, Path]:
     """Write a copy of the agent as `out_agent` whose BEHAVIOUR reads `values` (threshold ->
     number) from its own behaviour file (`params`, default beside out_agent:
     behaviour_NAME.toml), the role -> skill table copied from the agent's behaviour file.
@@ -326,8 +327,145 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
             sp = st.path_span
             inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
     _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
-    agent_text = _apply(af.text.splitlines(), inline, [], nl)
+    agent_text = with_comment(_apply(af.text.splitlines(), inline, [], nl), comment)
     inputs = [src, ref.path] + [ls.file for ls in agent.loaded.values() if ls.file] + [
         m.params_file for m in agent.nodes.values() if m.params_file is not None]
     write_all([(bpath, text), (out, agent_text)], inputs, newline="")
     return out, bpath
+
+
+# ---------------------------------------------------------------------------------------------
+# The progression's steps (skilldsl progression, docs/optimize.md "The progression")
+
+def with_comment(text: str, comment: str | None) -> str:
+    """`text` with its leading comment block (the '#' lines before the first statement) replaced
+    by `comment` (one '# ' line per line of it); None keeps the text as it is."""
+    if comment is None:
+        return text
+    nl = "\r\n" if "\r\n" in text else "\n"
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines) and lines[i].lstrip().startswith("#"):
+        i += 1
+    head = [("# " + c).rstrip() for c in comment.splitlines()]
+    return nl.join(head + lines[i:]) + nl
+
+
+def behaviour_with_roles(text: str, roles, note: str = "") -> str:
+    """A behaviour file's text with its [skills] table giving each role of `roles` (role ->
+    skill name) that skill: an active `role = ...` line has its value replaced; a commented-out
+    one (`# role = ...`) is kept and the active line follows it; else the line is added at the
+    table's end (a missing [skills] table is appended). Everything else is kept as written."""
+    nl = "\r\n" if "\r\n" in text else "\n"
+    lines = text.splitlines()
+    hdr = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[\s*skills\s*\]\s*(#.*)?$", ln)), None)
+    if hdr is None:
+        lines += ["", "[skills]"]
+        hdr = len(lines) - 1
+    tail = f"   # {note}" if note else ""
+    for role, skill in dict(roles).items():
+        if not _NAME.match(str(role)) or not _NAME.match(str(skill)):
+            raise ValueError(f"role {role!r} = {skill!r}: a role and its skill are names")
+        end = next((j for j in range(hdr + 1, len(lines)) if re.match(r"\s*\[", lines[j])), len(lines))
+        line = f'{role} = "{skill}"{tail}'
+        active = re.compile(rf"\s*{re.escape(role)}\s*=")
+        commented = re.compile(rf"\s*#\s*{re.escape(role)}\s*=")
+        i = next((j for j in range(hdr + 1, end) if active.match(lines[j])), None)
+        if i is not None:
+            lines[i] = line
+            continue
+        i = next((j for j in range(hdr + 1, end) if commented.match(lines[j])), None)
+        if i is not None:
+            i += 1
+            while i < end and re.match(r"\s*#\s+#", lines[i]):     # the comment's continuation lines
+                i += 1
+        else:
+            i = max((j + 1 for j in range(hdr + 1, end) if re.match(r"\s*[A-Za-z_]", lines[j])), default=hdr + 1)
+        lines.insert(i, line)
+    return nl.join(lines) + nl
+
+
+def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tuple[str, str] | None = None,
+                 fast_params: str | Path | None = None, roles=None, behaviour: str | Path | None = None,
+                 comment: str | None = None, role_note: str | None = None, allow=()) -> dict[str, Path]:
+    """Write a copy of the agent as `out_agent` (AGENT named after its file), optionally with
+    `decouple` = (skill, fast): `fast` decoupled from `skill` as `decouple()` does (its starting
+    values written to `fast_params`, default beside out_agent: params_file_name(fast)); and with
+    `roles` (role -> skill): the behaviour file copied to `behaviour` (default beside out_agent:
+    behaviour_NAME.toml) with those roles set (behaviour_with_roles), the BEHAVIOUR line reading
+    it. `comment` replaces the leading comment block. Relative paths are rebased. Every file or
+    none; never onto a file the agent reads. Returns {"agent": ..., "params": ..., "behaviour": ...}
+    (those written); raises ValueError (with what is wrong) or OSError."""
+    from ..files import write_all
+    from ..lang.paramfile import format_toml
+    from .load import load_agent
+    from .parser import parse_agent_text
+    src = Path(agent_path)
+    agent = load_agent(src, allow=allow)
+    bad = [d for d in agent.diagnostics if d.is_error]
+    if bad:
+        raise ValueError(f"{src}: {bad[0].message}")
+    out = Path(out_agent)
+    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
+        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    files: list[tuple[Path, str]] = []
+    written: dict[str, Path] = {}
+    names = list(agent.nodes)
+    if decouple is not None:
+        skill, fast = decouple
+        ppath = Path(fast_params) if fast_params is not None else out.parent / params_file_name(fast)
+        with_path = os.path.relpath(ppath, out.parent).replace(os.sep, "/")
+        res = decouple_text(agent, skill, fast, with_path, rebase=(src.parent, out.parent))
+        if not res.ok:
+            d = next(d for d in res.diagnostics if d.is_error)
+            raise ValueError(f"cannot decouple {fast} from {skill} in {src}: {d.message}")
+        header = (f"{fast}: decoupled from {skill} of agent {agent.name} "
+                  f"(a copy of its current values; the starting point of {fast}'s optimisation)")
+        files.append((ppath, format_toml(res.values, header)))
+        written["params"] = ppath
+        names.append(fast)
+        text, rebased = res.text, True
+    else:
+        text, rebased = agent.file.text, False
+    af = parse_agent_text(text, str(out))
+    nl = "\r\n" if "\r\n" in text else "\n"
+    inline: dict = {}
+    skip = set()
+    for st in af.statements:
+        if isinstance(st, AgentDecl):
+            sp = st.name.span
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
+    if roles:
+        ref = agent.behaviour
+        bst = next((st for st in af.statements if isinstance(st, BehaviourStmt) and st.path_span is not None), None)
+        if ref is None or ref.path is None or bst is None:
+            raise ValueError(f"agent {agent.name} has no BEHAVIOUR file whose roles could be set")
+        bpath = Path(behaviour) if behaviour is not None else out.parent / f"behaviour_{out.stem.lower()}.toml"
+        try:
+            from ..files import read_source
+            btext = behaviour_with_roles(read_source(ref.path), roles,
+                                         note=role_note if role_note is not None else f"agent {out.stem} and later")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ValueError(f"cannot read the behaviour file {ref.path}: {exc}") from None
+        from ..behaviours import parse_behaviour
+        _, bdiags = parse_behaviour(btext, str(bpath), names)
+        berr = [d for d in bdiags if d.is_error]
+        if berr:
+            raise ValueError(f"the behaviour with roles {dict(roles)} would not load "
+                             f"({berr[0].code}: {berr[0].message}); nothing written")
+        sp = bst.path_span
+        skip.add(sp)
+        new = os.path.relpath(bpath, out.parent).replace(os.sep, "/")
+        inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{new}"'))
+        files.append((bpath, btext))
+        written["behaviour"] = bpath
+    if not rebased:
+        _rebase_edits(af.statements, (src.parent, out.parent), inline, skip)
+    files.append((out, with_comment(_apply(text.splitlines(), inline, [], nl), comment)))
+    written["agent"] = out
+    inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
+        m.params_file for m in agent.nodes.values() if m.params_file is not None]
+    if agent.behaviour is not None and agent.behaviour.path is not None:
+        inputs.append(agent.behaviour.path)
+    write_all(files, inputs, newline="")
+    return written

@@ -1,0 +1,504 @@
+"""progression: the paper's A0 -> A5 sequence (its Table 3) in one command.
+
+    skilldsl progression [--from library/agents/A0.agent] --out DIR [--budget N] [--popsize P]
+                         [--avg A] [--seed S] [--cap S] [--reeval R] [--workers W] [--quick]
+                         [--resume] [--steps A1,A2,...] [-q]
+
+Each step is an ordinary optimisation run folder under DIR (DIR/A1-WalkFront_S/, ...: the
+checkpoint, evaluations.jsonl, curve and summary of `skilldsl optimize`), followed by the agent
+it makes, written into DIR:
+
+- A1: WalkFront_S optimised under time-to-score in --from (A0)                   -> A1.agent
+- A2: WalkFront_F decoupled from A1's WalkFront_S (A2_start.agent, its starting values in
+      walk_front_f_start.toml, its behaviour file behaviour_a2.toml with the role
+      walk_front_fast = "WalkFront_F"), then optimised with WalkFront_S fixed     -> A2.agent
+- A3: the behaviour given walk_back = "WalkBack_S" (A3_start.agent, behaviour_a3.toml), then
+      WalkBack_S optimised                                                       -> A3.agent
+- A4: WalkBack_F decoupled from WalkBack_S (A4_start.agent; the role walk_back_fast where the
+      behaviour has one), then optimised                                         -> A4.agent
+- A5: the behaviour's thresholds optimised (behaviour_a5.toml)                   -> A5.agent
+
+DIR/progression.json (written atomically after each step) records the options and, per step,
+its agent, budget, wall time and the answer's re-evaluated time to score (mean, standard
+error, goals, caps, falls) read from the step's own re-evaluation. `--resume` skips finished
+steps and continues a half-finished one from its checkpoint (optimize's own resume).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shlex
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .argtypes import SEED, positive, whole
+from .report import fail, use_color
+
+STATE = "progression.json"
+DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3, "cap": 300.0, "reeval": 10}
+QUICK = {"budget": 8, "popsize": 4, "avg": 1, "cap": 60.0, "reeval": 3}
+SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs")   # what --resume must find unchanged
+
+
+@dataclass(frozen=True)
+class Step:
+    name: str                     # the agent the step makes: A1 ... A5
+    node: str                     # the skill node optimised, or "behaviour"
+    decouple_from: str | None = None
+    role: str | None = None       # the behaviour role the step gives the node (before optimising it)
+    what: str = ""
+
+    @property
+    def folder(self) -> str:
+        return f"{self.name}-{self.node}"
+
+    @property
+    def behaviour(self) -> bool:
+        return self.node == "behaviour"
+
+
+STEPS = (
+    Step("A1", "WalkFront_S", what="WalkFront_S optimised under time-to-score"),
+    Step("A2", "WalkFront_F", "WalkFront_S", "walk_front_fast",
+         "WalkFront_F decoupled from WalkFront_S, used as walk_front_fast, optimised with WalkFront_S fixed"),
+    Step("A3", "WalkBack_S", None, "walk_back", "WalkBack_S used as walk_back, optimised"),
+    Step("A4", "WalkBack_F", "WalkBack_S", "walk_back_fast",
+         "WalkBack_F decoupled from WalkBack_S, optimised"),
+    Step("A5", "behaviour", what="the behaviour's thresholds optimised"),
+)
+NAMES = tuple(s.name for s in STEPS)
+
+
+def register(sub):
+    p = sub.add_parser("progression", help="the paper's A0 -> A5 sequence: each step an optimisation run (Table 3)",
+                       description="Runs the paper's progression A0 -> A1 -> ... -> A5 under time-to-score: "
+                                   "each step optimises one skill node (or, for A5, the behaviour's thresholds) "
+                                   "in a resumable run folder under --out and writes the next agent there. "
+                                   "Docs: docs/optimize.md, 'The progression'.")
+    p.add_argument("--from", dest="source", metavar="AGENT.agent", default=None,
+                   help="the agent step A1 starts from (default: the library's A0.agent)")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder of the steps' run folders, agents and progression.json")
+    p.add_argument("--budget", type=whole(1), default=None,
+                   help=f"simulations per step (default {DEFAULTS['budget']}; --quick {QUICK['budget']}; the paper: 15000)")
+    p.add_argument("--popsize", type=whole(2), default=None,
+                   help=f"CMA-ES population (default {DEFAULTS['popsize']}; --quick {QUICK['popsize']})")
+    p.add_argument("--avg", type=whole(1), default=None,
+                   help=f"trials averaged per candidate (default {DEFAULTS['avg']}; --quick {QUICK['avg']})")
+    p.add_argument("--seed", type=SEED, default=0, help="master seed of every step's run (default 0)")
+    p.add_argument("--cap", type=positive(), default=None, metavar="SECONDS",
+                   help=f"a trial's cap (default {DEFAULTS['cap']:g} s, the paper's; --quick {QUICK['cap']:g})")
+    p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
+                   help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
+                        f"--quick {QUICK['reeval']})")
+    p.add_argument("--quick", action="store_true",
+                   help="a few minutes on 2 cores: budget 8, popsize 4, avg 1, cap 60 s, 3 re-evaluation trials "
+                        "(options given explicitly still win)")
+    p.add_argument("--steps", default=None, metavar="A1,A2,...",
+                   help="the steps to run, in order (default all: A1,A2,A3,A4,A5); a step starts from the "
+                        "agent of the one before it in --out")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the progression in --out: finished steps are skipped, a half-finished one "
+                        "continues from its checkpoint")
+    p.add_argument("--workers", type=whole(1), default=None, help="worker processes (default: all cores; 1: serial)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_progression)
+
+
+# ---------------------------------------------------------------------------------------------
+
+def _display(p: Path) -> str:
+    """A path as short as it honestly is: relative to the working folder where it lies below it."""
+    try:
+        return str(Path(os.path.abspath(p)).relative_to(Path.cwd()))
+    except ValueError:
+        return str(p)
+
+
+def default_source() -> str:
+    from ..resources import library_path
+    return _display(library_path("agents", "A0.agent"))
+
+
+def parse_steps(text: str | None) -> list[Step]:
+    """The steps named (comma-separated, any order, each once), in the progression's order;
+    ValueError naming an unknown one."""
+    if text is None or text.strip().lower() == "all":
+        return list(STEPS)
+    want = [t.strip() for t in text.split(",") if t.strip()]
+    if not want:
+        raise ValueError("--steps names no step (the steps: " + ", ".join(NAMES) + ")")
+    from ..diagnostics import did_you_mean
+    for w in want:
+        if w.upper() not in NAMES:
+            hint = did_you_mean(w.upper(), NAMES)
+            raise ValueError(f"unknown step '{w}' in --steps (the steps: {', '.join(NAMES)})"
+                             + (f"; {hint}" if hint else ""))
+    up = {w.upper() for w in want}
+    return [s for s in STEPS if s.name in up]
+
+
+def fast_role(step: Step) -> str | None:
+    """The role the step gives its node, or None where the behaviour has no such role
+    (DriveBallToGoal has no walk_back_fast: A4's WalkBack_F is decoupled and optimised, but the
+    behaviour never asks for it)."""
+    if step.role is None:
+        return None
+    from ..behaviours.drive import ROLES
+    return step.role if step.role in ROLES else None
+
+
+def _inputs(agent) -> list[Path]:
+    files = [Path(agent.path)] + [Path(ls.file) for ls in agent.loaded.values() if ls.file]
+    files += [Path(n.params_file) for n in agent.nodes.values() if n.params_file is not None]
+    if agent.behaviour is not None and agent.behaviour.path is not None:
+        files.append(Path(agent.behaviour.path))
+    return files
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    real, root = os.path.realpath(path), os.path.realpath(folder)
+    return real == root or real.startswith(root.rstrip(os.sep) + os.sep)
+
+
+def check_source(source: str, out: Path) -> str | None:
+    """Why `source` cannot start the progression into `out`, or None."""
+    from ..graph.checks import runnable_diagnostics
+    from ..graph.load import load_agent
+    from ..resources import library_path
+    p = Path(source)
+    if not p.exists():
+        return f"--from {source}: no such file"
+    if p.is_dir() or p.suffix.lower() != ".agent":
+        return f"--from {source}: not an agent file (NAME.agent)"
+    agent = load_agent(p)
+    bad = [d for d in list(agent.diagnostics) + list(runnable_diagnostics(agent, need_behaviour=True)) if d.is_error]
+    if bad:
+        from ..diagnostics import render_all
+        print(render_all(bad, color=use_color(sys.stderr)), file=sys.stderr)
+        return f"--from {source}: the agent has errors (above); fix them first"
+    for node in ("WalkFront_S", "WalkBack_S"):
+        n = agent.nodes.get(node)
+        if n is None or n.loaded is None or n.loaded.template is None:
+            return f"--from {source}: agent {agent.name} has no skill {node} with a template (the progression optimises it)"
+    for node in ("WalkFront_F", "WalkBack_F"):
+        if node in agent.nodes:
+            return (f"--from {source}: agent {agent.name} already has {node}; the progression decouples it "
+                    f"itself: start from an agent without it (such as A0)")
+    if agent.behaviour is None or agent.behaviour.path is None:
+        return f"--from {source}: agent {agent.name} has no BEHAVIOUR file (the progression adds roles to it)"
+    lib = library_path()
+    for f in _inputs(agent):
+        if out.exists() and _inside(f, out):
+            return (f"--out {out} holds {f}, one of the progression's inputs (the agent {source} or a file it "
+                    f"reads): refusing to write there; choose another folder")
+    for f in _inputs(agent)[1:]:
+        if not _inside(f, lib):
+            return (f"--from {source} reads {f}, which is outside the library: the agents the progression writes "
+                    f"in {out} may read only their own folder and the library; start from an agent whose "
+                    f"skills, parameter and behaviour files lie in the library")
+    return None
+
+
+def reevaluation(run: Path, phase: str = "final", runs: int | None = None) -> dict | None:
+    """Time to score (mean_s, stderr_s), goals, caps, falls and stuck trials over a run's
+    re-evaluation (`phase` "final": the answer's; "seed": the starting values'), read from its
+    evaluations.jsonl; None where the log holds none."""
+    log = run / "evaluations.jsonl"
+    if not log.exists():
+        return None
+    recs = []
+    with open(log, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if r.get("phase") == phase:
+                recs.append(r)
+    if runs:
+        recs = recs[-runs:]
+    if not recs:
+        return None
+    info = [r.get("info") or {} for r in recs]
+    times = [float(i["time_s"]) if isinstance(i.get("time_s"), (int, float))
+             else (-float(r["fitness"]) if r.get("fitness") is not None else math.nan) for r, i in zip(recs, info)]
+    n = len(times)
+    mean = sum(times) / n
+    se = math.sqrt(sum((t - mean) ** 2 for t in times) / (n - 1)) / math.sqrt(n) if n > 1 else None
+    return {"runs": n, "mean_s": round(mean, 3), "stderr_s": None if se is None else round(se, 3),
+            "goals": sum(1 for i in info if i.get("outcome") == "goal"),
+            "caps": sum(1 for i in info if i.get("outcome") != "goal"),
+            "falls": int(sum(int(i.get("falls") or 0) for i in info)),
+            "stuck": sum(1 for i in info if i.get("outcome") == "stuck"),
+            "failed": sum(1 for r in recs if r.get("error"))}
+
+
+def write_state(out: Path, state: dict) -> None:
+    """progression.json, atomically (temp file + os.replace)."""
+    from ..optimize.outputs import _clean
+    path = out / STATE
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(_clean(state), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def read_state(out: Path) -> dict:
+    """progression.json's content; ValueError where it is not a progression's."""
+    path = out / STATE
+    try:
+        st = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read it ({exc}); nothing was changed") from None
+    if not isinstance(st, dict) or not isinstance(st.get("settings"), dict) or not isinstance(st.get("steps"), list):
+        raise ValueError(f"{path}: not a progression record (settings, steps); nothing was changed")
+    return st
+
+
+def _fmt(t: dict | None) -> str:
+    if not t:
+        return "-"
+    se = "" if t.get("stderr_s") is None else f" ± {t['stderr_s']:.2f}"
+    return (f"{t['mean_s']:.2f}{se} s over {t['runs']} trial(s) (goals {t['goals']}, caps {t['caps']}, "
+            f"falls {t['falls']})")
+
+
+def command_line(args, steps) -> str:
+    parts = ["skilldsl", "progression", "--from", args.source, "--out", str(args.out),
+             "--budget", str(args.budget), "--popsize", str(args.popsize), "--avg", str(args.avg),
+             "--seed", str(args.seed), "--cap", f"{args.cap:g}", "--reeval", str(args.reeval)]
+    if len(steps) != len(STEPS):
+        parts += ["--steps", ",".join(s.name for s in steps)]
+    if args.workers is not None:
+        parts += ["--workers", str(args.workers)]
+    return shlex.join(parts)
+
+
+def _comment(step: Step, prev: Path, out: Path, settings: dict, start: bool = False) -> str:
+    prev = os.path.relpath(prev, out).replace(os.sep, "/") if _inside(prev, out) else _display(prev)
+    what = step.what + (" (its starting point, not yet optimised)" if start else "")
+    return (f"Agent {step.name}{' (start)' if start else ''} of the progression (docs/optimize.md, 'The progression'): "
+            f"{what}.\nMade from {prev} by skilldsl progression (budget {settings['budget']}, popsize "
+            f"{settings['popsize']}, avg {settings['avg']}, seed {settings['seed']}, cap {settings['cap_s']:g} s).")
+
+
+# ---------------------------------------------------------------------------------------------
+
+def cmd_progression(args) -> int:
+    for k, v in (QUICK if args.quick else DEFAULTS).items():
+        if getattr(args, k) is None:
+            setattr(args, k, v)
+    try:
+        steps = parse_steps(args.steps)
+    except ValueError as e:
+        return fail(str(e))
+    if args.budget < args.popsize * args.avg:
+        return fail(f"--budget {args.budget} is smaller than one generation ({args.popsize} x {args.avg} = "
+                    f"{args.popsize * args.avg} trials)")
+    args.source = args.source or default_source()
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        return fail(f"--out {out}: exists and is not a folder" + (
+            " (it is the agent given as --from)" if Path(args.source).exists() and os.path.samefile(out, args.source) else ""))
+    if out.exists() and _inside(Path(args.source), out):
+        return fail(f"--out {out} holds {args.source}, the agent given as --from: choose another folder")
+    from .sim import mujoco_problem
+    why = mujoco_problem()
+    if why:
+        return fail(why)
+    why = check_source(args.source, out)
+    if why:
+        return fail(why)
+    settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
+                "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval}
+    command = command_line(args, steps)
+    resume_hint = f"{command} --resume"
+    found = sorted(f.name for f in out.iterdir()) if out.exists() else []
+    if args.resume:
+        if not (out / STATE).exists():
+            return fail(f"--resume: {out} holds no progression to continue ({STATE} missing); "
+                        "run without --resume to start one")
+        try:
+            state = read_state(out)
+        except ValueError as e:
+            return fail(str(e))
+        diff = [k for k in SETTINGS if state["settings"].get(k) != settings[k]]
+        if diff:
+            old = state.get("command") or ""
+            was = ", ".join(f"{k} {state['settings'].get(k)!r}" for k in diff)
+            return fail(f"{out}: the progression there was run with other {', '.join(diff)} "
+                        f"({was}); resume it with the "
+                        f"same options" + (f":\n  {old} --resume" if old else "") + "\nor choose another --out")
+    else:
+        if (out / STATE).exists():
+            return fail(f"{out} already holds a progression; pass --resume to continue it (finished steps are "
+                        "skipped) or choose another --out")
+        if found:
+            names = ", ".join(found[:5]) + (f" and {len(found) - 5} more" if len(found) > 5 else "")
+            return fail(f"{out} is not empty and holds no progression ({names}); choose another --out, or "
+                        "empty the folder yourself")
+        state = {"command": command, "settings": settings, "steps": []}
+
+    done = {r.get("step") for r in state["steps"] if isinstance(r, dict)}
+    chosen = {s.name for s in steps}
+    for s in steps:
+        k = NAMES.index(s.name)
+        if k and NAMES[k - 1] not in chosen | done:
+            return fail(f"step {s.name} starts from the agent step {NAMES[k - 1]} makes ({NAMES[k - 1]}.agent), "
+                        f"which {out} does not hold yet: run that step first (--steps "
+                        f"{','.join(NAMES[k - 1:NAMES.index(steps[-1].name) + 1])})")
+
+    if not (out / STATE).exists():
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            return fail(f"{out}: cannot make the folder ({e.strerror or e})")
+        write_state(out, state)
+
+    from ..optimize import make_executor
+    try:
+        handle = make_executor(args.workers)
+    except (RuntimeError, OSError, ValueError) as e:
+        return fail(str(e))
+    try:
+        with handle:
+            code = _run_steps(args, steps, out, state, settings, handle, resume_hint)
+    except KeyboardInterrupt:
+        print(f"interrupted; every finished step and the checkpoint of the running one are kept. Continue with:\n"
+              f"  {resume_hint}", file=sys.stderr)
+        return 130
+    if code:
+        return code
+    _print_table(state, out)
+    return 0
+
+
+def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resume_hint: str) -> int:
+    from ..diagnostics import render_all
+    from ..files import OutputRefused
+    from ..graph.decouple import (
+        derive_agent,
+        params_file_name,
+        with_behaviour,
+        with_params,
+    )
+    from ..optimize import Interrupted, RunError, optimize
+    from ..optimize.progress import default_progress
+    from ..tasks.score import TimeToScore
+    done = {r.get("step"): r for r in state["steps"] if isinstance(r, dict)}
+    for i, step in enumerate(steps, 1):
+        agent_out = out / f"{step.name}.agent"
+        if step.name in done and agent_out.exists():
+            print(f"{step.name}: done ({_display(agent_out)}; {_fmt(done[step.name].get('time_to_score'))})")
+            continue
+        k = NAMES.index(step.name)
+        prev = Path(args.source) if k == 0 else out / f"{NAMES[k - 1]}.agent"
+        if not prev.exists() or (k > 0 and NAMES[k - 1] not in done):
+            return fail(f"step {step.name} starts from {_display(prev)}, which step {NAMES[k - 1]} makes: "
+                        f"run that step first (--steps {','.join(NAMES[k - 1:])})")
+        t0 = time.perf_counter()
+        print(f"== step {step.name} ({i} of {len(steps)}): {step.what}, from {_display(prev)}", flush=True)
+        role = fast_role(step)
+        start = prev
+        written: dict = {}
+        if step.decouple_from or role:
+            start = out / f"{step.name}_start.agent"
+            roles = {role: step.node} if role else None
+            if step.role and not role:
+                print(f"note: the behaviour has no role {step.role}: {step.node} is decoupled and optimised, but "
+                      f"the behaviour never asks for it (its fitness is the agent's, whatever its values)")
+            if not start.exists():
+                try:
+                    written = derive_agent(
+                        prev, start, decouple=(step.decouple_from, step.node) if step.decouple_from else None,
+                        fast_params=out / params_file_name(step.node).replace(".toml", "_start.toml"),
+                        roles=roles, behaviour=out / f"behaviour_{step.name.lower()}.toml",
+                        comment=_comment(step, prev, out, settings, start=True))
+                except (OSError, ValueError, OutputRefused) as e:
+                    return fail(f"step {step.name}: {e}")
+                print(f"start : {', '.join(_display(p) for p in written.values())}")
+        task, diags = TimeToScore.load(str(start), step.node, cap_s=float(args.cap))
+        if diags:
+            print(render_all(diags, color=use_color(sys.stderr)), file=sys.stderr)
+        if task is None:
+            return fail(f"step {step.name}: {_display(start)} cannot be scored (above)")
+        run = out / step.folder
+        label = f"{step.name}: {step.node} in {start.stem}, time to score"
+        try:
+            res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
+                           seed=args.seed, executor=handle, out=run, resume=(run / "checkpoint.json").exists(),
+                           reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
+                           command=resume_hint.removesuffix(" --resume"),
+                           meta={"progression": {"step": step.name, "start_agent": _display(start)}})
+        except RunError as e:
+            return fail(f"step {step.name}: {e}")
+        except Interrupted:
+            print(f"interrupted in step {step.name}; nothing finished is lost (its checkpoint is in "
+                  f"{_display(run)}/). Continue with:\n  {resume_hint}", file=sys.stderr)
+            return 130
+        s = res.summary
+        # the tool's own advice (optimize's verdict): an answer no better than the seed in the
+        # re-evaluation is not kept; the step's agent then runs the starting values
+        seed_values = task.space().mapping(task.space().defaults)
+        kept = "answer" if s.get("better_than_seed") is not False else "seed"
+        why_seed = None if kept == "answer" else "its re-evaluation is no better than the starting values'"
+        while True:
+            values = s["params"] if kept == "answer" else seed_values
+            try:
+                if step.behaviour:
+                    a, p = with_behaviour(start, values, agent_out, params=out / f"behaviour_{step.name.lower()}.toml",
+                                          comment=_comment(step, start, out, settings))
+                else:
+                    a, p = with_params(start, step.node, values, agent_out, params=out / params_file_name(step.node),
+                                       note=f"{step.node}'s values for agent {step.name} (skilldsl progression: "
+                                            f"the {'optimised answer' if kept == 'answer' else 'starting values, kept'})",
+                                       comment=_comment(step, start, out, settings))
+                break
+            except ValueError as e:
+                if kept == "answer":       # e.g. thresholds the behaviour refuses: keep the starting ones
+                    kept, why_seed = "seed", f"the answer cannot be written ({e})"
+                    continue
+                return fail(f"step {step.name}: the agent could not be written ({e})")
+            except (OSError, OutputRefused) as e:
+                return fail(f"step {step.name}: the answer could not be written ({e}); the run is finished in "
+                            f"{_display(run)}/: rerun with --resume")
+        final = reevaluation(run, "final", args.reeval)
+        seed_t = reevaluation(run, "seed", args.reeval)
+        record = {"step": step.name, "node": step.node, "what": step.what, "from": _display(prev),
+                  "start_agent": _display(start), "agent": _display(a), "files": [_display(p)] + [
+                      _display(f) for f in written.values() if f != start],
+                  "role": role, "run": _display(run), "budget": args.budget, "evaluations": s["evaluations"],
+                  "popsize": args.popsize, "avg": args.avg, "seed": args.seed, "cap_s": float(args.cap),
+                  "wall_seconds": round(float(s["wall_seconds"]), 2),
+                  "step_wall_seconds": round(time.perf_counter() - t0, 2),
+                  "kept": kept, "time_to_score": final if kept == "answer" else seed_t,
+                  "answer_time_to_score": final, "seed_time_to_score": seed_t,
+                  "verdict": s["verdict"], "better_than_seed": s.get("better_than_seed")}
+        state["steps"] = [r for r in state["steps"] if r.get("step") != step.name] + [record]
+        state["steps"].sort(key=lambda r: NAMES.index(r["step"]) if r.get("step") in NAMES else 99)
+        write_state(out, state)
+        done[step.name] = record
+        print(f"{step.name}: answer {_fmt(final)}; starting values {_fmt(seed_t)}")
+        if kept == "seed":
+            print(f"{step.name}: the starting values are kept: {why_seed} (the answer stays in "
+                  f"{_display(run)}/best_params.toml)")
+        print(f"agent : {_display(a)} (reads {_display(p)}); {s['evaluations']} trials in {s['wall_seconds']:.0f} s",
+              flush=True)
+    return 0
+
+
+def _print_table(state: dict, out: Path) -> None:
+    rows = state["steps"]
+    if not rows:
+        return
+    print(f"\nprogression in {_display(out)} ({STATE}):")
+    print(f"  {'step':<4}  {'time to score (s)':>18}  {'goals':>5}  {'caps':>4}  {'falls':>5}  {'trials':>6}  {'wall s':>7}")
+    for r in rows:
+        t = r.get("time_to_score") or {}
+        se = t.get("stderr_s")
+        tt = f"{t.get('mean_s', float('nan')):.2f}" + (f" ± {se:.2f}" if se is not None else "")
+        print(f"  {r['step']:<4}  {tt:>18}  {t.get('goals', '-'):>5}  {t.get('caps', '-'):>4}  {t.get('falls', '-'):>5}  "
+              f"{r.get('evaluations', '-'):>6}  {r.get('wall_seconds', 0):>7.0f}")

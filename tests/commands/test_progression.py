@@ -1,0 +1,246 @@
+"""skilldsl progression (issue 11): the A0 -> A5 sequence. The fast tests cover what needs no
+long simulation: bad input (a clear message, exit 2, nothing written), the behaviour-role
+writing, the agents' text, the re-evaluation figures and progression.json; the slow test runs
+--quick end to end on the real simulator and then --resume."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from skilldsl.behaviours import load_behaviour, parse_behaviour
+from skilldsl.cli import main
+from skilldsl.commands import progression as prog
+from skilldsl.graph.checks import check, runnable_diagnostics
+from skilldsl.graph.decouple import (
+    behaviour_with_roles,
+    derive_agent,
+    with_comment,
+    with_params,
+)
+from skilldsl.graph.load import load_agent
+from skilldsl.resources import library_path
+
+A0 = Path(library_path("agents", "A0.agent"))
+A2_LIB = Path(library_path("agents", "A2.agent"))
+BEHAVIOUR = Path(library_path("behaviours", "drive_ball_to_goal.toml"))
+
+
+def errors(agent) -> list:
+    return [d for d in list(agent.diagnostics) + list(check(agent)) + list(runnable_diagnostics(agent))
+            if d.is_error]
+
+
+def run_cli(args, capsys):
+    rc = main(["progression", *args])
+    cap = capsys.readouterr()
+    assert "Traceback" not in cap.err + cap.out
+    return rc, cap.out, cap.err
+
+
+# -- bad input -----------------------------------------------------------------------------------
+
+def test_an_unknown_step_is_named_and_nothing_is_written(tmp_path, capsys):
+    rc, _, err = run_cli(["--out", str(tmp_path / "p"), "--steps", "A1,A7", "--quick"], capsys)
+    assert rc == 2 and "unknown step 'A7'" in err and "A1, A2, A3, A4, A5" in err
+    rc, _, err = run_cli(["--out", str(tmp_path / "p"), "--steps", ",", "--quick"], capsys)
+    assert rc == 2 and "names no step" in err
+    assert not (tmp_path / "p").exists()
+
+
+def test_from_must_be_a_runnable_agent(tmp_path, capsys):
+    rc, _, err = run_cli(["--from", "README.md", "--out", str(tmp_path / "p")], capsys)
+    assert rc == 2 and "not an agent file" in err
+    rc, _, err = run_cli(["--from", str(tmp_path / "nope.agent"), "--out", str(tmp_path / "p")], capsys)
+    assert rc == 2 and "no such file" in err
+    bad = tmp_path / "Bad.agent"
+    bad.write_text("AGENT Bad\nUSE Stand\nINITIAL Nowhere\n")
+    rc, _, err = run_cli(["--from", str(bad), "--out", str(tmp_path / "p")], capsys)
+    assert rc == 2 and "has errors" in err
+    rc, _, err = run_cli(["--from", str(A2_LIB), "--out", str(tmp_path / "p")], capsys)
+    assert rc == 2 and "already has WalkFront_F" in err
+    assert not (tmp_path / "p").exists()
+
+
+def test_an_out_that_is_an_input_is_refused(tmp_path, capsys):
+    rc, _, err = run_cli(["--out", str(A0), "--quick"], capsys)
+    assert rc == 2 and "not a folder" in err
+    rc, _, err = run_cli(["--out", str(A0.parent), "--quick"], capsys)
+    assert rc == 2 and "choose another folder" in err
+    rc, _, err = run_cli(["--out", str(library_path("skills")), "--quick"], capsys)
+    assert rc == 2 and "inputs" in err and "choose another folder" in err
+
+
+def test_folders_options_and_step_order_are_checked_before_anything_runs(tmp_path, capsys):
+    rc, _, err = run_cli(["--out", str(tmp_path / "p"), "--steps", "A3", "--quick"], capsys)
+    assert rc == 2 and "A2" in err and "run that step first" in err and not (tmp_path / "p").exists()
+    rc, _, err = run_cli(["--out", str(tmp_path / "p"), "--resume", "--quick"], capsys)
+    assert rc == 2 and "no progression to continue" in err
+    (tmp_path / "q").mkdir()
+    (tmp_path / "q" / "notes.txt").write_text("mine")
+    rc, _, err = run_cli(["--out", str(tmp_path / "q"), "--quick"], capsys)
+    assert rc == 2 and "not empty" in err and "notes.txt" in err
+    assert [f.name for f in (tmp_path / "q").iterdir()] == ["notes.txt"]
+    rc, _, err = run_cli(["--out", str(tmp_path / "r"), "--budget", "3", "--popsize", "4", "--avg", "1"], capsys)
+    assert rc == 2 and "smaller than one generation" in err
+    assert main(["progression", "--out", str(tmp_path / "r"), "--popsize", "1"]) == 2     # argparse: CMA-ES needs 2
+
+
+def test_a_progression_folder_is_resumed_only_with_its_own_options(tmp_path, capsys):
+    out = tmp_path / "p"
+    out.mkdir()
+    settings = {"from": prog.default_source(), "budget": 8, "popsize": 4, "avg": 1, "seed": 0, "cap_s": 60.0,
+                "reeval_runs": 3}
+    prog.write_state(out, {"command": "skilldsl progression --quick", "settings": settings, "steps": []})
+    assert not list(out.glob("*.tmp"))
+    rc, _, err = run_cli(["--out", str(out), "--quick"], capsys)
+    assert rc == 2 and "already holds a progression" in err and "--resume" in err
+    rc, _, err = run_cli(["--out", str(out), "--resume"], capsys)          # the defaults, not --quick's
+    assert rc == 2 and "budget" in err and "same options" in err
+    (out / prog.STATE).write_text("[1, 2]")
+    rc, _, err = run_cli(["--out", str(out), "--resume", "--quick"], capsys)
+    assert rc == 2 and "not a progression record" in err
+
+
+def test_the_steps():
+    assert prog.parse_steps(None) == list(prog.STEPS)
+    assert [s.name for s in prog.parse_steps("a5, A2")] == ["A2", "A5"]
+    assert [s.folder for s in prog.STEPS] == ["A1-WalkFront_S", "A2-WalkFront_F", "A3-WalkBack_S",
+                                              "A4-WalkBack_F", "A5-behaviour"]
+    from skilldsl.behaviours.drive import ROLES
+    assert prog.fast_role(prog.STEPS[1]) == "walk_front_fast" and prog.fast_role(prog.STEPS[2]) == "walk_back"
+    assert prog.fast_role(prog.STEPS[3]) == ("walk_back_fast" if "walk_back_fast" in ROLES else None)
+
+
+# -- the behaviour's roles -----------------------------------------------------------------------
+
+def test_roles_are_written_into_the_behaviour_file():
+    text = BEHAVIOUR.read_text()
+    new = behaviour_with_roles(text, {"walk_front_fast": "WalkFront_F", "walk_back": "WalkBack_S"}, note="A3")
+    skills = tomllib.loads(new)["skills"]
+    assert skills["walk_front_fast"] == "WalkFront_F" and skills["walk_back"] == "WalkBack_S"
+    assert tomllib.loads(new)["params"] == tomllib.loads(text)["params"]
+    # the commented-out line and its comment stay; the active line follows them
+    lines = new.splitlines()
+    i = lines.index('walk_back = "WalkBack_S"   # A3')
+    assert lines[i - 2].startswith("# walk_back =") and lines[i - 1].lstrip().startswith("#")
+    names = ["Stand", "WalkFront_S", "WalkFront_F", "WalkBack_S", "Turn_L", "Turn_R", "Side_L", "Side_R",
+             "Kick_L", "Kick_R", "GetUp_Front", "GetUp_Back"]
+    spec, diags = parse_behaviour(new, "b.toml", names)
+    assert spec is not None and not [d for d in diags if d.is_error]
+    # an active line gets the new value; a table without the role gets a line; no table: one is added
+    again = behaviour_with_roles(new, {"walk_back": "Side_L"})
+    assert tomllib.loads(again)["skills"]["walk_back"] == "Side_L" and again.count("\nwalk_back = ") == 1
+    assert tomllib.loads(behaviour_with_roles("[params]\n", {"stand": "Stand"})) == {"params": {}, "skills": {"stand": "Stand"}}
+    with pytest.raises(ValueError):
+        behaviour_with_roles(text, {"walk back": "X"})
+
+
+def test_with_comment_replaces_the_leading_comment_block():
+    assert with_comment("# old\n# older\nAGENT A\n# kept\n", "new\nlines") == "# new\n# lines\nAGENT A\n# kept\n"
+    assert with_comment("AGENT A\n", None) == "AGENT A\n"
+
+
+# -- the agents' text ----------------------------------------------------------------------------
+
+def test_the_decoupled_start_and_the_next_agent_have_the_library_shape(tmp_path):
+    a1, _ = with_params(A0, "WalkFront_S", {"lhip1": 41.0}, tmp_path / "A1.agent", comment="Agent A1")
+    assert a1.read_text().startswith("# Agent A1\nAGENT A1\n")
+    w = derive_agent(a1, tmp_path / "A2_start.agent", decouple=("WalkFront_S", "WalkFront_F"),
+                     fast_params=tmp_path / "walk_front_f_start.toml", roles={"walk_front_fast": "WalkFront_F"},
+                     behaviour=tmp_path / "behaviour_a2.toml", comment="start")
+    assert set(w) == {"agent", "params", "behaviour"}
+    text = w["agent"].read_text()
+    for line in ('AGENT A2_start', 'SKILL WalkFront_F = WalkFront_S WITH "walk_front_f_start.toml"',
+                 'WalkFront_S -> WalkFront_S, WalkFront_F', 'WalkFront_F -> WalkFront_S, WalkFront_F',
+                 'REQUIRE WalkFront_F ONLY_VIA WalkFront_S', 'SKILL WalkFront_S WITH "walk_front_s.toml"'):
+        assert line in text.splitlines(), line
+    assert 'BEHAVIOUR DriveBallToGoal WITH "behaviour_a2.toml"' in text
+    start = load_agent(w["agent"])
+    assert not errors(start)
+    # the starting values are WalkFront_S's own, and the behaviour now asks for the fast walk
+    assert start.nodes["WalkFront_F"].values() == start.nodes["WalkFront_S"].values()
+    spec, diags = load_behaviour(start.behaviour.path, list(start.nodes))
+    assert not [d for d in diags if d.is_error] and spec.skills["walk_front_fast"] == "WalkFront_F"
+    # the optimised answer goes into its own file; the agent has the library A2's graph
+    a2, _ = with_params(w["agent"], "WalkFront_F", {"lhip1": 44.0}, tmp_path / "A2.agent",
+                        params=tmp_path / "walk_front_f.toml")
+    g, lib = load_agent(a2), load_agent(A2_LIB)
+    assert not errors(g) and g.name == "A2"
+    assert set(g.edges) == set(lib.edges) and set(g.nodes) == set(lib.nodes)
+    assert g.nodes["WalkFront_F"].params == {"lhip1": 44.0} and g.nodes["WalkFront_S"].params == {"lhip1": 41.0}
+    assert Path(g.behaviour.path) == tmp_path / "behaviour_a2.toml"
+    # the library is never written
+    assert "walk_front_fast = \"WalkFront_F\"\n" not in BEHAVIOUR.read_text()
+
+
+def test_derive_agent_refuses_bad_roles_and_writes_nothing(tmp_path):
+    with pytest.raises(ValueError, match="would not load"):
+        derive_agent(A0, tmp_path / "A3_start.agent", roles={"walk_back": "NoSuchSkill"})
+    with pytest.raises(ValueError, match="cannot decouple"):
+        derive_agent(A0, tmp_path / "A2_start.agent", decouple=("NoSuch", "WalkFront_F"))
+    assert not list(tmp_path.iterdir())
+
+
+# -- progression.json's figures ------------------------------------------------------------------
+
+def test_reevaluation_reads_the_runs_own_log(tmp_path):
+    recs = [{"phase": "seed", "fitness": -60.0, "info": {"outcome": "cap", "falls": 2, "time_s": 60.0}},
+            {"phase": "final", "fitness": -30.0, "info": {"outcome": "goal", "falls": 1, "time_s": 30.0}},
+            {"phase": "final", "fitness": -50.0, "info": {"outcome": "goal", "falls": 0, "time_s": 50.0}},
+            {"phase": "final", "fitness": -60.0, "info": {"outcome": "stuck", "falls": 3, "time_s": 60.0}}]
+    (tmp_path / "evaluations.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
+    t = prog.reevaluation(tmp_path)
+    assert t["runs"] == 3 and t["mean_s"] == pytest.approx(46.667, abs=1e-3)
+    assert t["stderr_s"] == pytest.approx(8.819, abs=1e-3)
+    assert (t["goals"], t["caps"], t["falls"], t["stuck"]) == (2, 1, 4, 1)
+    assert prog.reevaluation(tmp_path, "seed")["caps"] == 1
+    assert prog.reevaluation(tmp_path / "none") is None
+
+
+# -- end to end (real simulation) ----------------------------------------------------------------
+
+@pytest.mark.slow
+def test_quick_progression_end_to_end_and_resume(tmp_path, capsys):
+    out = tmp_path / "prog"
+    rc = main(["progression", "--quick", "--out", str(out), "--workers", "2", "-q"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    state = json.loads((out / prog.STATE).read_text())
+    assert [r["step"] for r in state["steps"]] == ["A1", "A2", "A3", "A4", "A5"]
+    for r in state["steps"]:
+        t = r["time_to_score"]
+        assert t["runs"] == prog.QUICK["reeval"] and 0 < t["mean_s"] <= prog.QUICK["cap"]
+        assert {"stderr_s", "goals", "caps", "falls"} <= set(t) and t["goals"] + t["caps"] == t["runs"]
+        assert r["budget"] == prog.QUICK["budget"] and r["wall_seconds"] > 0
+        assert (out / f"{r['step']}-{r['node']}" / "summary.json").exists() and r["kept"] in ("answer", "seed")
+    for name in ("A1", "A2", "A3", "A4", "A5"):
+        g = load_agent(out / f"{name}.agent")
+        assert g.name == name and not errors(g), name
+        spec, diags = load_behaviour(g.behaviour.path, list(g.nodes))
+        assert spec is not None and not [d for d in diags if d.is_error]
+    a2 = load_agent(out / "A2.agent")
+    assert load_behaviour(a2.behaviour.path, list(a2.nodes))[0].skills["walk_front_fast"] == "WalkFront_F"
+    a5 = load_agent(out / "A5.agent")
+    roles = load_behaviour(a5.behaviour.path, list(a5.nodes))[0].skills
+    assert roles["walk_back"] == "WalkBack_S" and roles["walk_front_fast"] == "WalkFront_F"
+    assert set(a5.nodes) >= {"WalkFront_F", "WalkBack_F"} and Path(a5.behaviour.path).parent == out
+    # each agent runs the answer, or the starting values where the answer was no better
+    s1 = json.loads((out / "A1-WalkFront_S" / "summary.json").read_text())
+    rec = state["steps"][0]
+    assert rec["kept"] == ("answer" if s1["better_than_seed"] else "seed")
+    want = s1["params"] if rec["kept"] == "answer" else load_agent(A0).nodes["WalkFront_S"].values()
+    assert load_agent(out / "A1.agent").nodes["WalkFront_S"].values() == pytest.approx(want)
+    assert rec["time_to_score"] == (rec["answer_time_to_score"] if rec["kept"] == "answer" else rec["seed_time_to_score"])
+    # --resume after a finished progression: nothing runs, nothing changes
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    text = (out / prog.STATE).read_text()
+    rc = main(["progression", "--quick", "--out", str(out), "--workers", "2", "-q", "--resume"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert cap.out.count(": done (") == 5
+    assert (out / prog.STATE).read_text() == text
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == before
