@@ -27,7 +27,7 @@ import math
 from collections.abc import Mapping
 
 from ..params import Param, ParamSpace
-from ..sim.model import FIELD_LENGTH, GOAL_DEPTH
+from ..sim.model import FIELD_LENGTH, GOAL_DEPTH, GOAL_WIDTH
 
 GOAL = (FIELD_LENGTH / 2, 0.0)      # the opponent goal's centre on its line (m)
 AIM = (FIELD_LENGTH / 2 + GOAL_DEPTH / 2, 0.0)   # the point kicked at: half-way into the goal, so the
@@ -45,11 +45,14 @@ _TABLE = [
     _p("clear_dist", 0.45, 0.2, 1.2, "m", "going around a ball the robot is level with or ahead of: pass it this far to the side"),
     _p("pos_dist", 0.08, 0.03, 0.3, "m", "threshold_1: farther than this from the kicking position, walk to it"),
     _p("pos_cone_deg", 35.0, 10.0, 80.0, "deg", "walk front (back) to the kicking position only when it lies within this of straight ahead (behind)"),
-    _p("align_deg", 8.0, 2.0, 30.0, "deg", "threshold_2: heading off the kick direction by more than this, turn"),
-    _p("align_hyst_deg", 4.0, 0.0, 15.0, "deg", "a turn to the kick direction goes on until the heading is within align_deg - this"),
-    _p("lateral_m", 0.035, 0.01, 0.15, "m", "threshold_3: the kicking foot this far to the side of the ball or more, side-walk"),
+    _p("align_deg", 24.0, 2.0, 30.0, "deg", "threshold_2: heading off the kick direction by more than this, turn"),
+    _p("align_hyst_deg", 0.0, 0.0, 15.0, "deg", "a turn to the kick direction goes on until the heading is within align_deg - this"),
+    _p("lateral_m", 0.05, 0.01, 0.15, "m", "threshold_3: the kicking foot this far to the side of the ball or more, side-walk"),
     _p("turn_on_deg", 30.0, 5.0, 90.0, "deg", "walking to a target: start turning when its bearing is off by more than this"),
-    _p("turn_off_deg", 10.0, 0.0, 45.0, "deg", "walking to a target: a turn goes on until its bearing is within this"),
+    _p("turn_off_deg", 20.0, 0.0, 45.0, "deg", "walking to a target: a turn goes on until its bearing is within this"),
+    _p("line_margin", 0.3, 0.0, 1.0, "m", "a point the robot walks to (approach, going round the ball) in front of the goal lies at least this far inside the goal line, and a robot in or beside the goal (past the line by a third of this) walks back out (0: neither)"),
+    _p("mouth_dist", 1.0, 0.0, 3.0, "m", "a ball this close to the goal line is pushed straight in when in front of the mouth, not towards the goal's centre (0: always the centre)"),
+    _p("mouth_margin", 0.3, 0.05, 1.0, "m", "... the aim's distance inside the posts then"),
     _p("fast_dist", 1.5, 0.5, 9.0, "m", "the fast walk (walk_front_fast) only for targets farther than this"),
     _p("fast_heading_deg", 12.0, 2.0, 45.0, "deg", "the fast walk only with the target's bearing within this"),
     _p("back_dist", 0.6, 0.1, 2.0, "m", "walk back (walk_back) to a target closer than this ..."),
@@ -60,9 +63,14 @@ _TABLE = [
     _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
+    _p("stall_s", 4.0, 0.0, 30.0, "s", "walking this long in all without getting stall_dist from where it started: blocked (a post, the net), back off 1 m towards the centre (0: never)"),
+    _p("stall_dist", 0.25, 0.05, 1.0, "m", "... the distance that counts as getting somewhere"),
     _p("settle_s", 1.0, 0.0, 2.0, "s", "between a turn and a walk (either way) stand this long first (0: switch directly)"),
+    _p("step_settle_s", 0.6, 0.0, 2.0, "s", "before a side step or a kick, stand at least this long (0: at the first moment Stand allows)"),
     _p("kick_ball_x", 0.19, 0.1, 0.3, "m", "the kick's ball position: this far ahead of the robot's centre (tasks.skills.Kick.BALL_X)"),
     _p("kick_ball_y", 0.077, 0.0, 0.15, "m", "... and this far to the kicking foot's side (tasks.skills.Kick.FOOT_Y)"),
+    _p("foot_bias_m", 0.15, -0.3, 0.3, "m", "the kicking foot: the right one only when the robot is more than this to the left of the goal-ball line, else the left (0: the nearer foot; > 0 favours the left foot)"),
+    _p("kick_angle_deg", 0.0, -45.0, 45.0, "deg", "the kick sends the ball this far to the kicking foot's side of the robot's heading: the robot stands turned this much the other way (0: square to the kick direction)"),
 ]
 
 SPACE = ParamSpace(p for p, _ in _TABLE)
@@ -74,7 +82,7 @@ ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "turn_left", "tu
          "side_left", "side_right", "kick_left", "kick_right")
 OPTIONAL_ROLES = ("walk_front_fast", "walk_back")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
-STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "fallen")
+STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
 
 def _wrap(deg: float) -> float:
@@ -105,6 +113,10 @@ class DriveBallToGoal:
         self._kick = False          # a kick was chosen (latched through Stand)
         self._dribble = False
         self._search_dir = 0
+        self._anchor = None         # (x, y) where the walking-without-progress count started
+        self._walked = 0.0          # s walked since, without getting stall_dist from it
+        self._last_t = None
+        self._escape = None         # (x, y) a blocked robot walks to first
 
     def reset(self, seed: int = 0) -> None:
         self._clear()
@@ -128,13 +140,14 @@ class DriveBallToGoal:
         """A turn followed at once by a walk (or a walk by a turn) is where the robot falls:
         stand settle_s in between."""
         S, wait = self.skills, self.p["settle_s"]
-        if wait <= 0.0:
-            return want
         turns = {S["turn_left"], S["turn_right"]}
         walks = {S[r] for r in ("walk_front", "walk_front_fast", "walk_back") if r in S}
-        if (view.skill in turns and want in walks) or (view.skill in walks and want in turns):
+        if wait > 0.0 and ((view.skill in turns and want in walks) or (view.skill in walks and want in turns)):
             return S["stand"]
         if view.skill == S["stand"] and view.skill_time + 1e-9 < wait and (want in walks or want in turns):
+            return S["stand"]
+        if (view.skill == S["stand"] and view.skill_time + 1e-9 < self.p["step_settle_s"]
+                and want in (S["kick_left"], S["kick_right"], S["side_left"], S["side_right"])):
             return S["stand"]
         return want
 
@@ -148,6 +161,15 @@ class DriveBallToGoal:
             return self._say("kick", view.skill)
         if view.skill in kicks:
             self._kick = False
+        esc = self._blocked(view, p)
+        if esc is not None:
+            return esc
+        if (P["line_margin"] > 0.0 and p.x > FIELD_LENGTH / 2 + P["line_margin"] / 3
+                and abs(p.y) < GOAL_WIDTH / 2 + 0.5):
+            # past the goal line (beside the goal, or in it with no goal scored): a robot there
+            # pushes into the posts and net, and one that falls there cannot get up: back to the field
+            self._clear_motion()
+            return self._go_to(p, FIELD_LENGTH / 2 - 1.0, max(-2.0, min(2.0, p.y)), "unblock")
         if p.ball is None or p.ball_age_s > P["lost_s"] or self._stale(p):
             return self._search(p)
         self._search_dir = 0
@@ -155,6 +177,11 @@ class DriveBallToGoal:
         x, y, yaw = p.x, p.y, p.yaw_deg
         bx, by = p.ball
         gx, gy = AIM
+        if P["mouth_dist"] > 0.0 and bx > FIELD_LENGTH / 2 - P["mouth_dist"]:
+            # near the goal line, in front of the mouth: push it straight in (aiming at the
+            # centre would push a ball beside a post along the line, the robot into the post)
+            w = GOAL_WIDTH / 2 - P["mouth_margin"]
+            gy = max(-w, min(w, by))
         ux, uy = gx - bx, gy - by
         norm = math.hypot(ux, uy)
         ux, uy = (ux / norm, uy / norm) if ux > 0.05 else (1.0, 0.0)     # past the aim: straight on
@@ -173,6 +200,36 @@ class DriveBallToGoal:
             return self._approach(p, (bx, by), (ux, uy), (nx, ny), s, lat)
         self._side = 0
         return self._position(view, p, (bx, by), (ux, uy), (nx, ny), lat)
+
+    def _blocked(self, view, p) -> str | None:
+        """A robot that walks stall_s without getting stall_dist anywhere is pushing against
+        something (a goal post, the net, the ball held by its feet): walk to a point 1 m back
+        towards the centre circle, then carry on. None when not blocked."""
+        S, P = self.skills, self.p
+        walks = {S[r] for r in ("walk_front", "walk_front_fast") if r in S}
+        dt = 0.0 if self._last_t is None else max(0.0, view.time - self._last_t)
+        self._last_t = view.time
+        if self._escape is not None:
+            ex, ey = self._escape
+            if math.hypot(ex - p.x, ey - p.y) < 0.3 or view.time > self._escape_end:
+                self._escape = None
+                self._anchor, self._walked = (p.x, p.y), 0.0
+            else:
+                return self._go_to(p, ex, ey, "unblock")
+        if P["stall_s"] <= 0.0:
+            return None
+        if self._anchor is None or math.hypot(p.x - self._anchor[0], p.y - self._anchor[1]) > P["stall_dist"]:
+            self._anchor, self._walked = (p.x, p.y), 0.0
+        elif view.skill in walks:
+            self._walked += dt
+        if self._walked < P["stall_s"]:
+            return None
+        d = math.hypot(p.x, p.y)
+        ux, uy = (-p.x / d, -p.y / d) if d > 1e-6 else (-1.0, 0.0)
+        self._escape, self._escape_end = (p.x + ux, p.y + uy), view.time + 10.0
+        self._clear_motion()
+        self._turn_dir = 0
+        return self._go_to(p, p.x + ux, p.y + uy, "unblock")
 
     # -- branches ------------------------------------------------------------------------------
     def _say(self, state: str, skill: str) -> str:
@@ -211,14 +268,20 @@ class DriveBallToGoal:
         """Walk to a point: turn (with hysteresis) when its bearing is off, fast when far and on
         course, back when close and behind."""
         S, P = self.skills, self.p
+        # a waypoint beyond the goal line (going round a ball that lies on it) would walk the
+        # robot into the goal's posts and net: keep every target line_margin inside the field
+        m = P["line_margin"]
+        if m > 0.0 and abs(ty) < GOAL_WIDTH / 2 + 0.5:       # in front of, in or beside the goal
+            tx = min(tx, FIELD_LENGTH / 2 - m)
         fx, fy = self._rel(p, tx, ty)
         d = math.hypot(fx, fy)
         bearing = math.degrees(math.atan2(fy, fx)) if d > 1e-9 else 0.0
         if "walk_back" in S and d < P["back_dist"] and abs(bearing) > P["back_bearing_deg"]:
             self._turn_dir = 0
             return self._say(state, S["walk_back"])
-        if self._turn_dir and abs(bearing) <= P["turn_off_deg"]:
-            self._turn_dir = 0
+        if self._turn_dir and self._turn_dir * bearing <= P["turn_off_deg"]:
+            self._turn_dir = 0          # within turn_off of the target, or past it: the turn's
+                                        # coast into the Stand after it does the rest
         elif not self._turn_dir and abs(bearing) > P["turn_on_deg"]:
             self._turn_dir = 1 if bearing > 0 else -1
         if self._turn_dir:
@@ -257,11 +320,18 @@ class DriveBallToGoal:
             self._kick = False
             self._align_dir = 0
             return self._say("dribble", S["walk_front"])
-        if self._foot is None or (self._foot == "left" and lat > 0.05) or (self._foot == "right" and lat < -0.05):
-            self._foot = "right" if lat > 0 else "left"      # robot left of the line: the ball to its right
+        c = P["foot_bias_m"]                                 # the line's side, shifted by the bias
+        if self._foot is None or (self._foot == "left" and lat > c + 0.05) or (self._foot == "right" and lat < c - 0.05):
+            self._foot = "right" if lat > c else "left"      # robot left of the line: the ball to its right
         fy = P["kick_ball_y"] if self._foot == "left" else -P["kick_ball_y"]
-        kx_w = bx - P["kick_ball_x"] * ux - fy * nx          # computeThresholdsForPositioning:
-        ky_w = by - P["kick_ball_x"] * uy - fy * ny          # the kicking position (robot's centre)
+        # the kick sends the ball kick_angle_deg to the kicking foot's side of the heading: stand
+        # turned that much the other way, so the ball leaves along the kick direction u
+        a = math.radians(-P["kick_angle_deg"] if self._foot == "left" else P["kick_angle_deg"])
+        hx, hy = ux * math.cos(a) - uy * math.sin(a), ux * math.sin(a) + uy * math.cos(a)
+        mx, my = -hy, hx                                     # the stance's left normal
+        e_u = _wrap(math.degrees(math.atan2(hy, hx)) - p.yaw_deg)    # heading off the kicking stance
+        kx_w = bx - P["kick_ball_x"] * hx - fy * mx          # computeThresholdsForPositioning:
+        ky_w = by - P["kick_ball_x"] * hy - fy * my          # the kicking position (robot's centre)
         kx, ky = self._rel(p, kx_w, ky_w)
         dk = math.hypot(kx, ky)
         lateral = fby - fy                                   # the kicking foot beside the ball
@@ -282,8 +352,8 @@ class DriveBallToGoal:
                     and fbx <= P["close_ball_x"]):
                 self._align_dir = 0
                 return self._say("position", S["walk_back"])
-        if self._align_dir and abs(e_u) <= P["align_deg"] - P["align_hyst_deg"]:
-            self._align_dir = 0
+        if self._align_dir and self._align_dir * e_u <= P["align_deg"] - P["align_hyst_deg"]:
+            self._align_dir = 0         # within the lead of the kick direction, or past it
         elif not self._align_dir and abs(e_u) > P["align_deg"]:
             self._align_dir = 1 if e_u > 0 else -1
         if self._align_dir:

@@ -56,6 +56,7 @@ def test_fast_walk_only_far_and_on_course(beh_fast):
 
 def test_ball_to_the_left_turns_left_then_walks_with_hysteresis(beh):
     assert beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0))) == "Turn_L" and beh.state == "approach"
+    beh.p["turn_off_deg"] = 10.0
     # the bearing of the point behind the ball: still turning at 20 degrees (turn_off 10)
     d = math.hypot(AIM[0], AIM[1] - 3.0)
     target_bearing = math.degrees(math.atan2(3.0 - 0.35 * (AIM[1] - 3.0) / d, -0.35 * AIM[0] / d))
@@ -65,6 +66,54 @@ def test_ball_to_the_left_turns_left_then_walks_with_hysteresis(beh):
     # walking, 20 degrees off (below turn_on 30): keeps walking, no dithering
     assert beh.decide_on(view(), pct(0, 0, target_bearing - 20, (0.0, 3.0))) == "WalkFront_S"
     assert beh.decide_on(view(), pct(0, 0, target_bearing - 40, (0.0, 3.0))) == "Turn_L"
+
+
+def test_a_turn_to_a_target_stops_once_past_it(beh):
+    beh.p["turn_on_deg"], beh.p["turn_off_deg"] = 30.0, 20.0
+    assert beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0))) == "Turn_L"      # target about 95 deg left
+    d = math.hypot(AIM[0], AIM[1] - 3.0)
+    target = math.degrees(math.atan2(3.0 - 0.35 * (AIM[1] - 3.0) / d, -0.35 * AIM[0] / d))
+    assert beh.decide_on(view("Turn_L"), pct(0, 0, target - 25, (0.0, 3.0))) == "Turn_L"   # 25 to go
+    # 15 to go (within turn_off): stop, the turn's coast into Stand does the rest
+    assert beh.decide_on(view("Turn_L"), pct(0, 0, target - 15, (0.0, 3.0))) == "WalkFront_S"
+    beh.reset(0)
+    beh.p["turn_on_deg"], beh.p["turn_off_deg"] = 30.0, 5.0
+    beh.decide_on(view(), pct(0, 0, 0, (0.0, 3.0)))
+    # 25 past the target: the old rule (|bearing| <= turn_off) turned on round the circle
+    assert beh.decide_on(view("Turn_L"), pct(0, 0, target + 25, (0.0, 3.0))) == "WalkFront_S"
+
+
+def test_foot_bias_prefers_the_left_foot(beh):
+    ball = (5.0, 0.0)
+    beh.p["dribble_lateral"] = 0.0
+    beh.p["foot_bias_m"] = 0.0
+    beh.decide_on(view(), pct(4.7, 0.08, 0.0, ball))          # 8 cm left of the line
+    assert beh._foot == "right"
+    beh.reset(0)
+    beh.p["dribble_lateral"], beh.p["foot_bias_m"] = 0.0, 0.15
+    beh.decide_on(view(), pct(4.7, 0.08, 0.0, ball))
+    assert beh._foot == "left"
+    beh.decide_on(view(), pct(4.7, 0.25, 0.0, ball))          # well left of it: the right foot
+    assert beh._foot == "right"
+
+
+def test_kick_angle_turns_the_stance_against_the_kick():
+    spec, _ = load_behaviour(None, A0)
+    b = spec.build(None, {"settle_s": 0.0, "dribble_lateral": 0.0, "kick_angle_deg": 18.0,
+                          "align_deg": 8.0, "align_hyst_deg": 4.0})
+    b.reset(0)
+    ball = (5.0, 0.0)
+    # the left kick sends the ball 18 degrees left: the stance faces 18 degrees right of the goal
+    h = -18.0
+    hx, hy = math.cos(math.radians(h)), math.sin(math.radians(h))
+    fy = b.p["kick_ball_y"]
+    x, y = ball[0] - b.p["kick_ball_x"] * hx + fy * hy, ball[1] - b.p["kick_ball_x"] * hy - fy * hx
+    b.decide_on(view(), pct(x, y - 0.0, h, ball))
+    b._foot = "left"
+    assert b.decide_on(view(), pct(x, y, h, ball)) == "Kick_L"
+    b._kick = False
+    # facing the goal from there is 18 degrees off that stance: turn right first
+    assert b.decide_on(view(), pct(x, y, 0.0, ball)) == "Turn_R"
 
 
 def test_turn_keeps_its_direction_near_180(beh):
@@ -92,11 +141,13 @@ def test_close_aligned_at_kick_position_kicks_then_holds_through_stand(beh):
     x, y, yaw = kick_position(beh, ball, "left")
     assert beh.decide_on(view(), pct(x, y, yaw, ball)) == "Kick_L" and beh.state == "kick"
     # the machine goes through Stand; a little noise does not undo the choice
-    assert beh.decide_on(view("Stand"), pct(x + 0.01, y, yaw + 6, ball)) == "Kick_L"
+    standing = SimpleNamespace(time=0.0, skill="Stand", skill_time=1.0, done=False, lying=False)
+    assert beh.decide_on(standing, pct(x + 0.01, y, yaw + 6, ball)) == "Kick_L"
     assert beh.decide_on(view("Kick_L"), pct(x, y, yaw, ball)) == "Kick_L"      # playing: keep it
     x, y, yaw = kick_position(beh, ball, "right")
     beh.reset(0)
     beh.p["dribble_lateral"] = 0.0
+    beh.p["foot_bias_m"] = 0.0           # the nearer foot (the default favours the left)
     assert beh.decide_on(view(), pct(x, y, yaw, ball)) == "Kick_R"
 
 
@@ -113,10 +164,18 @@ def test_positioning_branches_in_the_papers_order(beh):
     # far from the kicking position, straight behind it: walk front
     assert beh.decide_on(view(), pct(x - 0.25, y, yaw, ball)) == "WalkFront_S" and beh.state == "position"
     # at the position but turned: turn
+    beh.p["align_deg"], beh.p["align_hyst_deg"] = 8.0, 4.0
     assert beh.decide_on(view(), pct(x, y, yaw + 15, ball)) == "Turn_R" and beh.state == "turn"
     # hysteresis: at 6 degrees (inside align_deg 8 but outside 8 - 4) the turn goes on
     assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 6, ball)) == "Turn_R"
     assert beh.decide_on(view("Turn_R"), pct(x, y, yaw + 3, ball)) != "Turn_R"
+    beh.reset(0)
+    beh.p["dribble_lateral"] = 0.0
+    # overshot: a right turn that has gone past the kick direction stops (no full circle), and
+    # only a heading off by more than align_deg the other way starts a left turn
+    assert beh.decide_on(view(), pct(x, y, yaw + 15, ball)) == "Turn_R"
+    assert beh.decide_on(view("Turn_R"), pct(x, y, yaw - 6, ball)) != "Turn_R"
+    assert beh.decide_on(view("Stand"), pct(x, y, yaw - 14, ball)) == "Turn_L"
     beh.reset(0)
     # aligned but the foot 6 cm to the left of where it should be: side-walk right
     beh.decide_on(view(), pct(x, y, yaw, ball))           # choose the foot
@@ -169,7 +228,7 @@ def test_every_answer_is_a_role_skill(beh):
         b2 = (ball[0] + rnd.uniform(-1, 1), ball[1] + rnd.uniform(-1, 1)) if ball else (0, 0)
         p = pct(b2[0], b2[1], rnd.uniform(-180, 180), ball, age=rnd.choice([0.0, 0.0, 2.0, 9.0]) if ball else math.inf)
         s = beh.decide_on(view(rnd.choice(sorted(names))), p)
-        assert s in names and beh.state in ("approach", "position", "turn", "align", "kick", "dribble", "search")
+        assert s in names and beh.state in ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock")
 
 
 def test_decide_needs_senses(beh):
@@ -195,9 +254,77 @@ def test_settle_stands_between_turn_and_walk():
     assert b.decide_on(view("Side_L"), ahead) == "WalkFront_S"     # side walks route through Stand anyway
 
 
+def test_step_settle_stands_before_side_steps_and_kicks():
+    spec, _ = load_behaviour(None, A0)
+    b = spec.build(None, {"step_settle_s": 0.6, "settle_s": 0.0, "dribble_lateral": 0.0})
+    b.reset(0)
+    ball = (5.0, 0.0)
+    x, y, yaw = kick_position(b, ball, "left")
+    b.decide_on(view(), pct(x, y, yaw, ball))               # choose the foot
+    b._kick = False
+    stand = SimpleNamespace(time=0.0, skill="Stand", skill_time=0.2, done=False, lying=False)
+    assert b.decide_on(stand, pct(x, y + 0.08, yaw, ball)) == "Stand"      # wants Side_R: not yet
+    stand.skill_time = 0.6
+    assert b.decide_on(stand, pct(x, y + 0.08, yaw, ball)) == "Side_R"
+    b._kick = False
+    stand.skill_time = 0.2
+    assert b.decide_on(stand, pct(x, y, yaw, ball)) == "Stand"             # wants Kick_L: not yet
+    stand.skill_time = 0.61
+    assert b.decide_on(stand, pct(x, y, yaw, ball)) == "Kick_L"
+
+
 def test_ball_on_the_goal_line_is_pushed_in_not_approached_from_the_goal(beh):
     # the ball on the line, the robot behind it: the kick direction stays +x
     assert beh.decide_on(view(), pct(8.6, 0.0, 0.0, (9.02, 0.0))) == "WalkFront_S"
     assert beh.state in ("approach", "dribble", "position")
     beh.decide_on(view(), pct(8.6, 0.0, 0.0, (9.4, 0.3)))     # past the aim point
     assert beh._side == 0
+
+
+def test_ball_on_the_goal_line_beside_a_post_is_pushed_straight_in(beh):
+    ball, robot = (8.9, 0.7), (8.4, 0.7, 0.0)      # ball in front of the mouth, near the left post
+    assert beh.decide_on(view(), pct(*robot, ball)) == "WalkFront_S" and beh.state == "dribble"
+    beh.reset(0)
+    beh.p["mouth_dist"] = 0.0                       # towards the goal's centre: 60 degrees to the right
+    beh.decide_on(view(), pct(*robot, ball))
+    assert beh.state != "dribble"
+
+
+def test_walking_targets_in_front_of_the_goal_stay_inside_the_line(beh):
+    p = pct(8.8, 0.2, 0.0, (8.95, 0.0))
+    # a point beyond the goal line ahead is brought back 0.3 m inside it: behind the robot
+    assert beh._go_to(p, 9.5, 0.2, "approach") in ("Turn_L", "Turn_R")
+    beh.reset(0)
+    beh.p["line_margin"] = 0.0
+    assert beh._go_to(p, 9.5, 0.2, "approach") == "WalkFront_S"
+    beh.reset(0)
+    beh.p["line_margin"] = 0.3                      # beside the field, not the goal: no clamp
+    assert beh._go_to(pct(8.8, 4.0, 0.0, (8.95, 4.0)), 9.5, 4.0, "approach") == "WalkFront_S"
+
+
+def test_robot_in_or_beside_the_goal_walks_back_out(beh):
+    p = pct(9.3, 1.4, 0.0, (8.7, 0.5))              # beside the goal, behind its line
+    assert beh.decide_on(view(), p) in ("Turn_L", "Turn_R") and beh.state == "unblock"
+    beh.reset(0)
+    beh.p["line_margin"] = 0.0
+    beh.decide_on(view(), p)
+    assert beh.state != "unblock"
+
+
+def test_walking_without_getting_anywhere_backs_off():
+    spec, _ = load_behaviour(None, A0)
+    b = spec.build(None, {"settle_s": 0.0, "stall_s": 4.0, "stall_dist": 0.25})
+    b.reset(0)
+    ball = (3.0, 0.0)                               # far ahead: the behaviour wants to walk
+    states = []
+    for k in range(20):                             # 6.4 s of walking on the spot (against a post)
+        t = 0.32 * k
+        b.decide_on(view("WalkFront_S", t=t), pct(0.0, 0.0, 0.0, ball, t=t))
+        states.append(b.state)
+    assert "unblock" not in states[:12] and states[-1] == "unblock"
+    # a robot that gets somewhere is never blocked
+    b.reset(0)
+    for k in range(30):
+        t = 0.32 * k
+        b.decide_on(view("WalkFront_S", t=t), pct(0.09 * k, 0.0, 0.0, (4.0 + 0.09 * k, 0.0), t=t))
+        assert b.state != "unblock"
