@@ -41,7 +41,8 @@ from .report import fail, use_color
 STATE = "progression.json"
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3, "cap": 300.0, "reeval": 10}
 QUICK = {"budget": 8, "popsize": 4, "avg": 1, "cap": 60.0, "reeval": 3}
-SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs")   # what --resume must find unchanged
+SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0")   # what --resume must find unchanged
+SETTING_DEFAULTS = {"sigma0": 1.0}      # a record written before the setting existed ran with this
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,9 @@ def register(sub):
     p.add_argument("--seed", type=SEED, default=0, help="master seed of every step's run (default 0)")
     p.add_argument("--cap", type=positive(), default=None, metavar="SECONDS",
                    help=f"a trial's cap (default {DEFAULTS['cap']:g} s, the paper's; --quick {QUICK['cap']:g})")
+    p.add_argument("--sigma0", type=positive(), default=1.0,
+                   help="scale of CMA-ES's initial step in units of each PARAM's SIGMA (default 1, the paper's "
+                        "settings; a smaller one keeps the first generations near a seed that a full step breaks)")
     p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
                    help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
                         f"--quick {QUICK['reeval']})")
@@ -270,6 +274,8 @@ def command_line(args, steps) -> str:
     parts = ["skilldsl", "progression", "--from", args.source, "--out", str(args.out),
              "--budget", str(args.budget), "--popsize", str(args.popsize), "--avg", str(args.avg),
              "--seed", str(args.seed), "--cap", f"{args.cap:g}", "--reeval", str(args.reeval)]
+    if float(args.sigma0) != 1.0:
+        parts += ["--sigma0", f"{args.sigma0:g}"]
     if len(steps) != len(STEPS):
         parts += ["--steps", ",".join(s.name for s in steps)]
     if args.workers is not None:
@@ -313,7 +319,7 @@ def cmd_progression(args) -> int:
     if why:
         return fail(why)
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
-                "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval}
+                "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0)}
     command = command_line(args, steps)
     resume_hint = f"{command} --resume"
     found = sorted(f.name for f in out.iterdir()) if out.exists() else []
@@ -325,7 +331,7 @@ def cmd_progression(args) -> int:
             state = read_state(out)
         except ValueError as e:
             return fail(str(e))
-        diff = [k for k in SETTINGS if state["settings"].get(k) != settings[k]]
+        diff = [k for k in SETTINGS if state["settings"].get(k, SETTING_DEFAULTS.get(k)) != settings[k]]
         if diff:
             old = state.get("command") or ""
             was = ", ".join(f"{k} {state['settings'].get(k)!r}" for k in diff)
@@ -429,7 +435,8 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         label = f"{step.name}: {step.node} in {start.stem}, time to score"
         try:
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
-                           seed=args.seed, executor=handle, out=run, resume=(run / "checkpoint.json").exists(),
+                           seed=args.seed, sigma0=float(args.sigma0), executor=handle, out=run,
+                           resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),
                            meta={"progression": {"step": step.name, "start_agent": _display(start)}})
