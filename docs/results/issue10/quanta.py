@@ -71,8 +71,9 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--passes", default="1,2,3")
     ap.add_argument("--out", help="write the table as JSON here")
+    ap.add_argument("--agent", help="the agent whose skills are measured (default: the library's A0)")
     a = ap.parse_args(argv)
-    agent, world, _, _ = load_scoring(str(library_path("agents", "A0.agent")))
+    agent, world, _, _ = load_scoring(a.agent or str(library_path("agents", "A0.agent")))
     rows = []
     print(f"{'skill':12s} {'passes':>6s}  {'forward m':>14s} {'left m':>14s} {'yaw deg':>12s}   coast: {'fwd':>6s} {'left':>6s} {'yaw':>6s}  falls")
     for skill in SKILLS:
@@ -96,6 +97,7 @@ def main(argv=None):
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)) or ".", suffix=".tmp")
         with os.fdopen(fd, "w") as f:
             json.dump({"command": "python docs/results/issue10/quanta.py " + " ".join(argv or []), "rows": rows}, f, indent=1)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, a.out)
 
 

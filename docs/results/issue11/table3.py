@@ -1,0 +1,93 @@
+"""Table 3 for our agents: time to score of A0 ... A5 over the same trials, beside the paper's,
+as a table (table3.md, table3.json) and a bar chart with standard-error bars (table3.png).
+
+    python docs/results/issue11/table3.py --agents library/agents/A0.agent runs/progression-b1000/A1.agent ... \\
+        --runs 100 --seed 1000 --out runs/table3-b1000 [--workers 2] [--note "budget 1000 per step"]
+
+Each agent is scored with `skilldsl score AGENT --runs N --seed S --out OUT/score-NAME` (resumed
+when its folder exists, so a rerun only adds what is missing); trial i has seed S + i for every
+agent. The files go into --out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+PAPER = {"A0": (63.52, 1.05), "A5": (34.49, 0.89)}   # the paper's Table 3 (500 trials; A1-A4 "between")
+
+
+def _atomic(path: Path, text: str | bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "wb") as f:
+        f.write(text.encode() if isinstance(text, str) else text)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--agents", nargs="+", required=True)
+    ap.add_argument("--runs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--note", default="")
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for agent in a.agents:
+        name = Path(agent).stem
+        folder = out / f"score-{name}"
+        cmd = ["skilldsl", "score", agent, "--runs", str(a.runs), "--seed", str(a.seed),
+               "--workers", str(a.workers), "--out", str(folder), "--quiet"]
+        run = [sys.executable, "-m", "skilldsl"] + cmd[1:]
+        if (folder / "summary.json").exists():
+            run.append("--resume")
+        subprocess.run(run, check=True)
+        s = json.loads((folder / "summary.json").read_text())
+        rows.append({"agent": name, "file": agent, "mean_s": s["mean_s"], "stderr_s": s["stderr_s"],
+                     "median_s": s["median_s"], "runs": s["runs"], "goals": s["goals"],
+                     "not_scored": s["runs"] - s["goals"], "stuck": s.get("stuck", 0), "falls": s["falls"],
+                     "wall_s": s.get("wall_seconds"), "command": " ".join(cmd)})
+    lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | command |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = PAPER.get(r["agent"])
+        ps = f"{p[0]:.2f} ({p[1]:.2f})" if p else "between A0 and A5"
+        lines.append(f"| {r['agent']} | {ps} | {r['mean_s']:.1f} ({r['stderr_s']:.1f}) | {r['median_s']:.1f} | "
+                     f"{r['goals']}/{r['runs']} | {r['falls']} | `{r['command']}` |")
+    md = "\n".join(lines) + "\n" + (f"\n{a.note}\n" if a.note else "")
+    _atomic(out / "table3.md", md)
+    _atomic(out / "table3.json", json.dumps({"runs": a.runs, "seed": a.seed, "note": a.note, "rows": rows}, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    names = [r["agent"] for r in rows]
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.bar(x - 0.2, [r["mean_s"] for r in rows], 0.4, yerr=[r["stderr_s"] for r in rows], capsize=4,
+           label=f"ours ({a.runs} trials each)", color="tab:blue")
+    pv = [PAPER.get(n, (np.nan, np.nan)) for n in names]
+    ax.bar(x + 0.2, [p[0] for p in pv], 0.4, yerr=[p[1] for p in pv], capsize=4,
+           label="the paper (500 trials each)", color="tab:gray")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("time to score (s), mean ± standard error")
+    ax.set_title("Table 3: time to score, A0 to A5" + (f"\n{a.note}" if a.note else ""), fontsize=10)
+    ax.legend()
+    fig.tight_layout()
+    tmp = out / "table3.png.tmp.png"
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, out / "table3.png")
+    print(md)
+
+
+if __name__ == "__main__":
+    main()

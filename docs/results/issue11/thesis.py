@@ -1,0 +1,85 @@
+"""The paper's thesis, tested (issue 11): A0 with the WalkFront_S found by optimising the walk on
+its own (the walk_front task) against A1 (WalkFront_S optimised inside A0, under time to score),
+at the same budget, over the same trials.
+
+    python docs/results/issue11/thesis.py --iso runs/thesis-iso-b1000 \\
+        --a1 runs/progression-b1000/A1.agent --runs 100 --seed 1000 --out runs/thesis-b1000
+
+--iso is the isolated run's folder (its best_params.toml); --a1 the progression's A1 agent.
+Writes A0iso.agent (the library's A0 with the isolated walk) into --out, scores it and A1 with
+`skilldsl score` on the same seeds (trial i has seed --seed + i), and prints both and their
+paired difference; thesis.json in --out has the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def _score(agent: Path, runs: int, seed: int, workers: int, out: Path) -> dict:
+    cmd = [sys.executable, "-m", "skilldsl", "score", str(agent), "--runs", str(runs), "--seed", str(seed),
+           "--workers", str(workers), "--out", str(out), "--quiet"]
+    if (out / "summary.json").exists():
+        cmd.append("--resume")
+    subprocess.run(cmd, check=True)
+    trials = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line.strip()]
+    return {"command": " ".join(cmd[1:]).replace("-m skilldsl", "skilldsl", 1),
+            "summary": json.loads((out / "summary.json").read_text()),
+            "times": {int(t["seed"]): float(t["time_s"]) for t in trials}}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--iso", required=True, help="the isolated walk_front run folder (best_params.toml)")
+    ap.add_argument("--a1", required=True, help="A1.agent from the progression")
+    ap.add_argument("--runs", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    from skilldsl.graph.decouple import with_params
+    from skilldsl.lang.paramfile import read_params
+    from skilldsl.resources import library_path
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    values, diags = read_params(Path(a.iso) / "best_params.toml")
+    if any(d.severity == "error" for d in diags):
+        sys.exit(f"{a.iso}/best_params.toml: " + "; ".join(d.message for d in diags))
+    iso_agent = out / "A0iso.agent"
+    if not iso_agent.exists():
+        with_params(library_path("agents", "A0.agent"), "WalkFront_S", values, iso_agent,
+                    note=f"WalkFront_S optimised alone (walk_front task): {a.iso}",
+                    comment=f"# A0 with the WalkFront_S optimised on its own (walk_front), from {a.iso}")
+    res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / "score-A0iso"),
+           "a1": _score(Path(a.a1), a.runs, a.seed, a.workers, out / "score-A1")}
+    seeds = sorted(set(res["iso"]["times"]) & set(res["a1"]["times"]))
+    d = [res["iso"]["times"][s] - res["a1"]["times"][s] for s in seeds]
+    mean = sum(d) / len(d)
+    se = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1) / len(d)) if len(d) > 1 else float("nan")
+    rows = {}
+    for k in ("iso", "a1"):
+        s = res[k]["summary"]
+        rows[k] = {key: s[key] for key in ("mean_s", "stderr_s", "median_s", "goals", "caps", "stuck", "falls")}
+        rows[k]["command"] = res[k]["command"]
+        print(f"{k:4s}: {s['mean_s']:.1f} ± {s['stderr_s']:.1f} s, median {s['median_s']:.1f}, "
+              f"goals {s['goals']}/{s['runs']}, falls {s['falls']}")
+    print(f"A0iso - A1, paired over {len(d)} seeds: {mean:+.1f} ± {se:.1f} s "
+          f"({'A1' if mean > 0 else 'A0iso'} faster)")
+    doc = {"iso_run": a.iso, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed, "agents": rows,
+           "paired_difference_s": {"mean": mean, "stderr": se, "n": len(d)}}
+    fd, tmp = tempfile.mkstemp(dir=out, suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        json.dump(doc, f, indent=1)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, out / "thesis.json")
+
+
+if __name__ == "__main__":
+    main()
