@@ -57,6 +57,7 @@ _TABLE = [
     _p("fast_heading_deg", 12.0, 2.0, 45.0, "deg", "the fast walk only with the target's bearing within this"),
     _p("back_dist", 0.6, 0.1, 2.0, "m", "walk back (walk_back) to a target closer than this ..."),
     _p("back_bearing_deg", 140.0, 90.0, 180.0, "deg", "... whose bearing is off by more than this (it is behind)"),
+    _p("back_fast_dist", 0.4, 0.1, 2.0, "m", "walking back, the fast walk back (walk_back_fast, agent A4) to a target farther than this"),
     _p("dribble_lateral", 0.1, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
     _p("dribble_heading_deg", 20.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
     _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
@@ -78,9 +79,9 @@ MEANING: dict[str, str] = {p.name: m for p, m in _TABLE}
 ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold_2": "align_deg",
            "threshold_3": "lateral_m"}
 
-ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "turn_left", "turn_right",
+ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "turn_left", "turn_right",
          "side_left", "side_right", "kick_left", "kick_right")
-OPTIONAL_ROLES = ("walk_front_fast", "walk_back")
+OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
@@ -141,7 +142,7 @@ class DriveBallToGoal:
         stand settle_s in between."""
         S, wait = self.skills, self.p["settle_s"]
         turns = {S["turn_left"], S["turn_right"]}
-        walks = {S[r] for r in ("walk_front", "walk_front_fast", "walk_back") if r in S}
+        walks = {S[r] for r in ("walk_front", "walk_front_fast", "walk_back", "walk_back_fast") if r in S}
         if wait > 0.0 and ((view.skill in turns and want in walks) or (view.skill in walks and want in turns)):
             return S["stand"]
         if view.skill == S["stand"] and view.skill_time + 1e-9 < wait and (want in walks or want in turns):
@@ -278,6 +279,8 @@ class DriveBallToGoal:
         bearing = math.degrees(math.atan2(fy, fx)) if d > 1e-9 else 0.0
         if "walk_back" in S and d < P["back_dist"] and abs(bearing) > P["back_bearing_deg"]:
             self._turn_dir = 0
+            if "walk_back_fast" in S and d > P["back_fast_dist"]:
+                return self._say(state, S["walk_back_fast"])
             return self._say(state, S["walk_back"])
         if self._turn_dir and self._turn_dir * bearing <= P["turn_off_deg"]:
             self._turn_dir = 0          # within turn_off of the target, or past it: the turn's

@@ -146,9 +146,8 @@ def parse_steps(text: str | None) -> list[Step]:
 
 
 def fast_role(step: Step) -> str | None:
-    """The role the step gives its node, or None where the behaviour has no such role
-    (DriveBallToGoal has no walk_back_fast: A4's WalkBack_F is decoupled and optimised, but the
-    behaviour never asks for it)."""
+    """The role the step gives its node, or None where the behaviour has no such role (then the
+    node is decoupled and optimised, but the behaviour never asks for it)."""
     if step.role is None:
         return None
     from ..behaviours.drive import ROLES

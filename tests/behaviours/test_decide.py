@@ -328,3 +328,14 @@ def test_walking_without_getting_anywhere_backs_off():
         t = 0.32 * k
         b.decide_on(view("WalkFront_S", t=t), pct(0.09 * k, 0.0, 0.0, (4.0 + 0.09 * k, 0.0), t=t))
         assert b.state != "unblock"
+
+
+def test_walk_back_fast_for_the_longer_back_walks(beh):
+    beh.skills["walk_back"] = "WalkBack_S"
+    beh.p["back_dist"], beh.p["back_fast_dist"] = 0.8, 0.4
+    # the point behind the ball lies straight behind the robot
+    p_far = pct(0.0, 0.0, 180.0, (-3.0, 0.0))
+    assert beh._go_to(p_far, 0.6, 0.0, "approach") == "WalkBack_S"       # no fast role: the slow walk
+    beh.skills["walk_back_fast"] = "WalkBack_F"
+    assert beh._go_to(p_far, 0.6, 0.0, "approach") == "WalkBack_F"       # 0.6 m behind: fast
+    assert beh._go_to(p_far, 0.3, 0.0, "approach") == "WalkBack_S"       # 0.3 m: the slow one
