@@ -30,6 +30,7 @@ from ..params import Param, ParamSpace
 from ..sim.model import FIELD_LENGTH, GOAL_DEPTH, GOAL_WIDTH
 
 GOAL = (FIELD_LENGTH / 2, 0.0)      # the opponent goal's centre on its line (m)
+GOAL_ZONE_Y = GOAL_WIDTH / 2 + 0.5  # |y| within this: in front of, in or beside the goal (its posts and net)
 AIM = (FIELD_LENGTH / 2 + GOAL_DEPTH / 2, 0.0)   # the point kicked at: half-way into the goal, so the
                                                  # kick direction stays forward with the ball on the line
 
@@ -46,10 +47,10 @@ _TABLE = [
     _p("pos_dist", 0.08, 0.03, 0.3, "m", "threshold_1: farther than this from the kicking position, walk to it"),
     _p("pos_cone_deg", 35.0, 10.0, 80.0, "deg", "walk front (back) to the kicking position only when it lies within this of straight ahead (behind)"),
     _p("align_deg", 24.0, 2.0, 30.0, "deg", "threshold_2: heading off the kick direction by more than this, turn"),
-    _p("align_hyst_deg", 0.0, 0.0, 15.0, "deg", "a turn to the kick direction goes on until the heading is within align_deg - this"),
+    _p("align_hyst_deg", 0.0, 0.0, 15.0, "deg", "a turn to the kick direction goes on until the heading is within align_deg - this of it, or past it"),
     _p("lateral_m", 0.05, 0.01, 0.15, "m", "threshold_3: the kicking foot this far to the side of the ball or more, side-walk"),
     _p("turn_on_deg", 30.0, 5.0, 90.0, "deg", "walking to a target: start turning when its bearing is off by more than this"),
-    _p("turn_off_deg", 20.0, 0.0, 45.0, "deg", "walking to a target: a turn goes on until its bearing is within this"),
+    _p("turn_off_deg", 20.0, 0.0, 45.0, "deg", "walking to a target: a turn goes on until its bearing is within this, or past it"),
     _p("line_margin", 0.3, 0.0, 1.0, "m", "a point the robot walks to (approach, going round the ball) in front of the goal lies at least this far inside the goal line, and a robot in or beside the goal (past the line by a third of this) walks back out (0: neither)"),
     _p("mouth_dist", 1.0, 0.0, 3.0, "m", "a ball this close to the goal line is pushed straight in when in front of the mouth, not towards the goal's centre (0: always the centre)"),
     _p("mouth_margin", 0.3, 0.05, 1.0, "m", "... the aim's distance inside the posts then"),
@@ -117,7 +118,8 @@ class DriveBallToGoal:
         self._anchor = None         # (x, y) where the walking-without-progress count started
         self._walked = 0.0          # s walked since, without getting stall_dist from it
         self._last_t = None
-        self._escape = None         # (x, y) a blocked robot walks to first
+        self._escape = None         # (x, y) a blocked robot walks to first ...
+        self._escape_end = 0.0      # ... until this time at the latest
 
     def reset(self, seed: int = 0) -> None:
         self._clear()
@@ -166,7 +168,7 @@ class DriveBallToGoal:
         if esc is not None:
             return esc
         if (P["line_margin"] > 0.0 and p.x > FIELD_LENGTH / 2 + P["line_margin"] / 3
-                and abs(p.y) < GOAL_WIDTH / 2 + 0.5):
+                and abs(p.y) < GOAL_ZONE_Y):
             # past the goal line (beside the goal, or in it with no goal scored): a robot there
             # pushes into the posts and net, and one that falls there cannot get up: back to the field
             self._clear_motion()
@@ -200,7 +202,7 @@ class DriveBallToGoal:
             self._align_dir = 0
             return self._approach(p, (bx, by), (ux, uy), (nx, ny), s, lat)
         self._side = 0
-        return self._position(view, p, (bx, by), (ux, uy), (nx, ny), lat)
+        return self._position(view, p, (bx, by), (ux, uy), lat)
 
     def _blocked(self, view, p) -> str | None:
         """A robot that walks stall_s without getting stall_dist anywhere is pushing against
@@ -229,7 +231,6 @@ class DriveBallToGoal:
         ux, uy = (-p.x / d, -p.y / d) if d > 1e-6 else (-1.0, 0.0)
         self._escape, self._escape_end = (p.x + ux, p.y + uy), view.time + 10.0
         self._clear_motion()
-        self._turn_dir = 0
         return self._go_to(p, p.x + ux, p.y + uy, "unblock")
 
     # -- branches ------------------------------------------------------------------------------
@@ -272,7 +273,7 @@ class DriveBallToGoal:
         # a waypoint beyond the goal line (going round a ball that lies on it) would walk the
         # robot into the goal's posts and net: keep every target line_margin inside the field
         m = P["line_margin"]
-        if m > 0.0 and abs(ty) < GOAL_WIDTH / 2 + 0.5:       # in front of, in or beside the goal
+        if m > 0.0 and abs(ty) < GOAL_ZONE_Y:       # in front of, in or beside the goal
             tx = min(tx, FIELD_LENGTH / 2 - m)
         fx, fy = self._rel(p, tx, ty)
         d = math.hypot(fx, fy)
@@ -306,10 +307,10 @@ class DriveBallToGoal:
         self._side = 0
         return self._go_to(p, bx - P["behind_dist"] * ux, by - P["behind_dist"] * uy, "approach")
 
-    def _position(self, view, p, b, u, n, lat) -> str:
+    def _position(self, view, p, b, u, lat) -> str:
         S, P = self.skills, self.p
         bx, by = b
-        (ux, uy), (nx, ny) = u, n
+        ux, uy = u
         e_u = _wrap(math.degrees(math.atan2(uy, ux)) - p.yaw_deg)    # heading off the kick direction
         fbx, fby = self._rel(p, bx, by)                               # the ball in the robot's frame
         line = math.degrees(math.atan2(by - p.y, bx - p.x)) - math.degrees(math.atan2(uy, ux))

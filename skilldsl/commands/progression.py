@@ -154,14 +154,6 @@ def fast_role(step: Step) -> str | None:
     return step.role if step.role in ROLES else None
 
 
-def _inputs(agent) -> list[Path]:
-    files = [Path(agent.path)] + [Path(ls.file) for ls in agent.loaded.values() if ls.file]
-    files += [Path(n.params_file) for n in agent.nodes.values() if n.params_file is not None]
-    if agent.behaviour is not None and agent.behaviour.path is not None:
-        files.append(Path(agent.behaviour.path))
-    return files
-
-
 def _inside(path: Path, folder: Path) -> bool:
     real, root = os.path.realpath(path), os.path.realpath(folder)
     return real == root or real.startswith(root.rstrip(os.sep) + os.sep)
@@ -170,6 +162,7 @@ def _inside(path: Path, folder: Path) -> bool:
 def check_source(source: str, out: Path) -> str | None:
     """Why `source` cannot start the progression into `out`, or None."""
     from ..graph.checks import runnable_diagnostics
+    from ..graph.decouple import agent_inputs
     from ..graph.load import load_agent
     from ..resources import library_path
     p = Path(source)
@@ -194,11 +187,11 @@ def check_source(source: str, out: Path) -> str | None:
     if agent.behaviour is None or agent.behaviour.path is None:
         return f"--from {source}: agent {agent.name} has no BEHAVIOUR file (the progression adds roles to it)"
     lib = library_path()
-    for f in _inputs(agent):
+    for f in agent_inputs(agent):
         if out.exists() and _inside(f, out):
             return (f"--out {out} holds {f}, one of the progression's inputs (the agent {source} or a file it "
                     f"reads): refusing to write there; choose another folder")
-    for f in _inputs(agent)[1:]:
+    for f in agent_inputs(agent)[1:]:
         if not _inside(f, lib):
             return (f"--from {source} reads {f}, which is outside the library: the agents the progression writes "
                     f"in {out} may read only their own folder and the library; start from an agent whose "

@@ -143,6 +143,16 @@ def _apply(lines, inline, inserts, nl) -> str:
     return nl.join(lines) + nl
 
 
+def agent_inputs(agent: AgentGraph) -> list[Path]:
+    """Every file the loaded agent reads: the agent file, its skill files, its nodes' parameter
+    files and its behaviour file (what a derived agent must never be written onto)."""
+    files = [Path(agent.path)] + [Path(ls.file) for ls in agent.loaded.values() if ls.file]
+    files += [Path(n.params_file) for n in agent.nodes.values() if n.params_file is not None]
+    if agent.behaviour is not None and agent.behaviour.path is not None:
+        files.append(Path(agent.behaviour.path))
+    return files
+
+
 def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path, *,
                 params: str | Path | None = None, note: str = "", allow=(),
                 comment: str | None = None) -> tuple[Path, Path]:
@@ -191,10 +201,7 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
         inserts.append((after, f'SKILL {node} WITH "{with_path}"'))
     _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
     text = with_comment(_apply(lines, inline, inserts, nl), comment)
-    inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
-        m.params_file for m in agent.nodes.values() if m.params_file is not None]
-    if agent.behaviour is not None and agent.behaviour.path is not None:
-        inputs.append(agent.behaviour.path)
+    inputs = agent_inputs(agent)
     header = note or f"{node}'s own values under agent {out.stem} (from agent {agent.name})"
     vals = {k: float(v) for k, v in dict(values).items()}
     write_all([(ppath, format_toml(vals, header)), (out, text)], inputs, newline="")
@@ -328,8 +335,7 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
             inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
     _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
     agent_text = with_comment(_apply(af.text.splitlines(), inline, [], nl), comment)
-    inputs = [src, ref.path] + [ls.file for ls in agent.loaded.values() if ls.file] + [
-        m.params_file for m in agent.nodes.values() if m.params_file is not None]
+    inputs = agent_inputs(agent)
     write_all([(bpath, text), (out, agent_text)], inputs, newline="")
     return out, bpath
 
@@ -463,9 +469,6 @@ def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tup
         _rebase_edits(af.statements, (src.parent, out.parent), inline, skip)
     files.append((out, with_comment(_apply(text.splitlines(), inline, [], nl), comment)))
     written["agent"] = out
-    inputs = [src] + [ls.file for ls in agent.loaded.values() if ls.file] + [
-        m.params_file for m in agent.nodes.values() if m.params_file is not None]
-    if agent.behaviour is not None and agent.behaviour.path is not None:
-        inputs.append(agent.behaviour.path)
+    inputs = agent_inputs(agent)
     write_all(files, inputs, newline="")
     return written

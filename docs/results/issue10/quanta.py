@@ -2,7 +2,8 @@
 then Stand again until the robot is still. A behaviour can switch a LOOP skill only at the end of
 a pass, so these are the steps its thresholds must be set against (docs/behaviours.md).
 
-    python docs/results/issue10/quanta.py [--seeds 8] [--out docs/results/issue10/quanta.json]
+    python docs/results/issue10/quanta.py [--seeds 8] [--skills Side_L,Side_R] [--agent A.agent]
+                                          [--out docs/results/issue10/quanta.json]
 
 Prints, per skill and pass count, the mean (sd) of the whole move (robot frame at the start:
 forward, left, yaw) and of the coast (the part that happens after the last pass, in the Stand).
@@ -13,17 +14,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import tempfile
 
 import numpy as np
 
+from skilldsl.files import atomic_write
 from skilldsl.resources import library_path
 from skilldsl.runtime.machine import SkillMachine
 from skilldsl.tasks.score import load_scoring
 
-import os
-SKILLS = tuple(os.environ.get("QSKILLS", "Turn_L,Turn_R,Side_L,Side_R,WalkFront_S").split(","))
+SKILLS = "Turn_L,Turn_R,Side_L,Side_R,WalkFront_S"
 SETTLE_S, AFTER_S = 1.5, 1.5
 
 
@@ -70,13 +69,14 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--passes", default="1,2,3")
+    ap.add_argument("--skills", default=SKILLS, help=f"comma-separated (default {SKILLS})")
     ap.add_argument("--out", help="write the table as JSON here")
     ap.add_argument("--agent", help="the agent whose skills are measured (default: the library's A0)")
     a = ap.parse_args(argv)
     agent, world, _, _ = load_scoring(a.agent or str(library_path("agents", "A0.agent")))
     rows = []
     print(f"{'skill':12s} {'passes':>6s}  {'forward m':>14s} {'left m':>14s} {'yaw deg':>12s}   coast: {'fwd':>6s} {'left':>6s} {'yaw':>6s}  falls")
-    for skill in SKILLS:
+    for skill in a.skills.split(","):
         for n in (int(x) for x in a.passes.split(",")):
             tot, coast, falls = [], [], 0
             for seed in range(a.seeds):
@@ -94,11 +94,8 @@ def main(argv=None):
             print(f"{skill:12s} {n:6d}  {mm[0]:+7.3f} ({sd[0]:.3f}) {mm[1]:+7.3f} ({sd[1]:.3f}) {mm[2]:+6.1f} ({sd[2]:4.1f})"
                   f"          {cm[0]:+6.3f} {cm[1]:+6.3f} {cm[2]:+6.1f}  {falls}/{a.seeds}")
     if a.out:
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(a.out)) or ".", suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump({"command": "python docs/results/issue10/quanta.py " + " ".join(argv or []), "rows": rows}, f, indent=1)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, a.out)
+        atomic_write(a.out, json.dumps({"command": "python docs/results/issue10/quanta.py " + " ".join(argv or []),
+                                        "rows": rows}, indent=1))
 
 
 if __name__ == "__main__":

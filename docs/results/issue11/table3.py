@@ -16,18 +16,11 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
+from skilldsl.files import atomic_write
+
 PAPER = {"A0": (63.52, 1.05), "A5": (34.49, 0.89)}   # the paper's Table 3 (500 trials; A1-A4 "between")
-
-
-def _atomic(path: Path, text: str | bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(text.encode() if isinstance(text, str) else text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
 
 
 def main(argv=None):
@@ -56,7 +49,7 @@ def main(argv=None):
                      "median_s": s["median_s"], "runs": s["runs"], "goals": s["goals"],
                      "not_scored": s["runs"] - s["goals"], "stuck": s.get("stuck", 0), "falls": s["falls"],
                      "wall_s": s.get("wall_seconds"), "command": " ".join(cmd)})
-    lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | command |",
+    lines = ["| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | command |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         p = PAPER.get(r["agent"])
@@ -64,8 +57,8 @@ def main(argv=None):
         lines.append(f"| {r['agent']} | {ps} | {r['mean_s']:.1f} ({r['stderr_s']:.1f}) | {r['median_s']:.1f} | "
                      f"{r['goals']}/{r['runs']} | {r['falls']} | `{r['command']}` |")
     md = "\n".join(lines) + "\n" + (f"\n{a.note}\n" if a.note else "")
-    _atomic(out / "table3.md", md)
-    _atomic(out / "table3.json", json.dumps({"runs": a.runs, "seed": a.seed, "note": a.note, "rows": rows}, indent=1))
+    atomic_write(out / "table3.md", md)
+    atomic_write(out / "table3.json", json.dumps({"runs": a.runs, "seed": a.seed, "note": a.note, "rows": rows}, indent=1))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -16,11 +16,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from skilldsl.files import atomic_write
 
 
 def _score(agent: Path, runs: int, seed: int, workers: int, out: Path) -> dict:
@@ -74,11 +74,7 @@ def main(argv=None):
           f"({'A1' if mean > 0 else 'A0iso'} faster)")
     doc = {"iso_run": a.iso, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed, "agents": rows,
            "paired_difference_s": {"mean": mean, "stderr": se, "n": len(d)}}
-    fd, tmp = tempfile.mkstemp(dir=out, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        json.dump(doc, f, indent=1)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, out / "thesis.json")
+    atomic_write(out / "thesis.json", json.dumps(doc, indent=1))
 
 
 if __name__ == "__main__":
