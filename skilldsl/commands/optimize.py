@@ -12,6 +12,7 @@ from .report import fail, use_color
 
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
+REEVAL_RUNS = 10             # = skilldsl.optimize.harness.REEVAL_RUNS (likewise)
 TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_side | "
               "turn (deg/s) | kick (ball metres) | time_to_score (with an .agent file: the skill node "
               "optimised inside the agent, fitness minus the seconds to score)")
@@ -51,6 +52,12 @@ def register(sub):
     p.add_argument("--sigma0", type=positive(), default=1.0,
                    help="scale of every initial step size: CMA-ES's sigma in units of each PARAM's SIGMA, the "
                         "baselines' degree steps (default 1: the paper's settings)")
+    p.add_argument("--finalists", type=whole(0), default=0, metavar="K",
+                   help="before the final re-evaluation, re-evaluate the algorithm's answer, the search's K best "
+                        "candidates and the seed on the same --reeval seeds and keep the best that falls in at "
+                        "most 1 of 10 (default 0: the algorithm's answer, as the paper)")
+    p.add_argument("--reeval", type=whole(1), default=REEVAL_RUNS, metavar="N",
+                   help=f"noisy runs re-evaluating the seed, each finalist and the answer (default {REEVAL_RUNS})")
     p.add_argument("--out", help="run folder (default runs/SKILL-TASK-ALGO-sSEED)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--cap", type=positive(), default=None, metavar="SECONDS",
@@ -203,6 +210,10 @@ def _command_line(args) -> str:
         parts += ["--out-agent", str(args.out_agent)]
     if args.sigma0 != 1.0:
         parts += ["--sigma0", repr(args.sigma0)]
+    if getattr(args, "finalists", 0):
+        parts += ["--finalists", str(args.finalists)]
+    if getattr(args, "reeval", REEVAL_RUNS) != REEVAL_RUNS:
+        parts += ["--reeval", str(args.reeval)]
     if args.eval_timeout != EVAL_TIMEOUT:
         parts += ["--eval-timeout", repr(args.eval_timeout)]
     for p in args.params:
@@ -246,7 +257,7 @@ def cmd_optimize(args) -> int:
         with handle:
             res = optimize(task, space, algo=args.algo, budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, executor=handle, out=args.out, resume=args.resume, sigma0=args.sigma0,
-                           eval_timeout=args.eval_timeout,
+                           eval_timeout=args.eval_timeout, finalists=args.finalists, reeval_runs=args.reeval,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
         return fail(str(e))
@@ -295,6 +306,9 @@ def _print_runs(s: dict, unit: str, what: str) -> None:
 
 def _print_run(s, out, unit):
     print(f"seed  : {_fmt_stats(s['seed_fitness'], unit)}")
+    for i, r in enumerate(s.get("selection") or [], 1):
+        print(f"finalist {i}: {_fmt_stats(r, unit)}  [{r['label']}{'' if r['ok'] else ', falls or veers too often'}]"
+              + ("  <- chosen" if r.get("chosen") else ""))
     print(f"answer: {_fmt_stats(s['final'], unit)}  [{s['answer']}, re-evaluated with fresh noise]")
     _print_runs(s["final"], unit, "the answer's re-evaluation")
     print(f"verdict: {s['verdict']}")

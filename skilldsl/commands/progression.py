@@ -41,8 +41,8 @@ from .report import fail, use_color
 STATE = "progression.json"
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3, "cap": 300.0, "reeval": 10}
 QUICK = {"budget": 8, "popsize": 4, "avg": 1, "cap": 60.0, "reeval": 3}
-SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0")   # what --resume must find unchanged
-SETTING_DEFAULTS = {"sigma0": 1.0}      # a record written before the setting existed ran with this
+SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0", "finalists")   # what --resume must find unchanged
+SETTING_DEFAULTS = {"sigma0": 1.0, "finalists": 0}      # a record written before the setting existed ran with this
 
 
 @dataclass(frozen=True)
@@ -95,6 +95,10 @@ def register(sub):
     p.add_argument("--sigma0", type=positive(), default=1.0,
                    help="scale of CMA-ES's initial step in units of each PARAM's SIGMA (default 1, the paper's "
                         "settings; a smaller one keeps the first generations near a seed that a full step breaks)")
+    p.add_argument("--finalists", type=whole(0), default=0, metavar="K",
+                   help="per step, re-evaluate CMA-ES's answer, the search's K best candidates and the starting "
+                        "values on the same --reeval trials and keep the best that falls at most 1 in 10 "
+                        "(default 0: CMA-ES's answer)")
     p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
                    help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
                         f"--quick {QUICK['reeval']})")
@@ -268,6 +272,8 @@ def command_line(args, steps) -> str:
              "--seed", str(args.seed), "--cap", f"{args.cap:g}", "--reeval", str(args.reeval)]
     if float(args.sigma0) != 1.0:
         parts += ["--sigma0", f"{args.sigma0:g}"]
+    if args.finalists:
+        parts += ["--finalists", str(args.finalists)]
     if len(steps) != len(STEPS):
         parts += ["--steps", ",".join(s.name for s in steps)]
     if args.workers is not None:
@@ -311,7 +317,8 @@ def cmd_progression(args) -> int:
     if why:
         return fail(why)
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
-                "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0)}
+                "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0),
+                "finalists": args.finalists}
     command = command_line(args, steps)
     resume_hint = f"{command} --resume"
     found = sorted(f.name for f in out.iterdir()) if out.exists() else []
@@ -427,7 +434,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         label = f"{step.name}: {step.node} in {start.stem}, time to score"
         try:
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
-                           seed=args.seed, sigma0=float(args.sigma0), executor=handle, out=run,
+                           seed=args.seed, sigma0=float(args.sigma0), finalists=args.finalists, executor=handle, out=run,
                            resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),
@@ -473,7 +480,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                   "popsize": args.popsize, "avg": args.avg, "seed": args.seed, "cap_s": float(args.cap),
                   "wall_seconds": round(float(s["wall_seconds"]), 2),
                   "step_wall_seconds": round(time.perf_counter() - t0, 2),
-                  "kept": kept, "time_to_score": final if kept == "answer" else seed_t,
+                  "kept": kept, "answer": s.get("answer"), "time_to_score": final if kept == "answer" else seed_t,
                   "answer_time_to_score": final, "seed_time_to_score": seed_t,
                   "verdict": s["verdict"], "better_than_seed": s.get("better_than_seed")}
         state["steps"] = [r for r in state["steps"] if r.get("step") != step.name] + [record]

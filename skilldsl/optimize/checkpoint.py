@@ -141,8 +141,8 @@ def load(path: Path) -> dict:
         raise bad("config.generations must be a whole number >= 1")
     if not (_int(state["gen"], 0, gens) and _int(state["evals"]) and _int(state["failed"]) and _int(state["log_bytes"])):
         raise bad("gen, evals, failed and log_bytes must be whole numbers >= 0 (gen at most the planned generations)")
-    if state["phase"] not in ("seed", "search", "final", "done"):
-        raise bad(f"phase {state['phase']!r} is not one of seed, search, final, done")
+    if state["phase"] not in ("seed", "search", "select", "final", "done"):
+        raise bad(f"phase {state['phase']!r} is not one of seed, search, select, final, done")
     if not (len(state["told"]) == len(state["asked"]) == state["gen"] == len(state["curve"])):
         raise bad("told, asked and curve must hold one entry per finished generation")
     pop = cfg.get("popsize")
@@ -160,9 +160,10 @@ def load(path: Path) -> dict:
     for k in ("seed_eval", "final"):
         if state.get(k) is not None and not _stats(state[k]):
             raise bad(f"'{k}' must be null or an object with mean and runs")
+    _check_selection(state, bad)
     partial = {}
     for phase, done in state["partial"].items():
-        if phase not in ("seed", "search", "final") or not isinstance(done, dict):
+        if phase not in ("seed", "search", "select", "final") or not isinstance(done, dict):
             raise bad(f"partial.{phase} is not a phase's finished evaluations")
         fixed = {}
         for i, r in done.items():
@@ -176,3 +177,34 @@ def load(path: Path) -> dict:
     if not _int(state.get("timed_out", 0)):
         raise bad("timed_out must be a whole number >= 0")
     return state
+
+
+def _check_selection(state: dict, bad) -> None:
+    """The finalists' selection (optional): a pool of labelled parameter sets of the run's own
+    parameters, their re-evaluations (one per finished finalist) and the chosen index."""
+    if "selection_pool" not in state:
+        for k in ("selection", "chosen"):
+            if state.get(k) is not None:
+                raise bad(f"'{k}' without a selection_pool")
+        return
+    names = [p.get("name") for p in state["config"].get("params") or [] if isinstance(p, dict)]
+    pool = state["selection_pool"]
+    if not (isinstance(pool, list) and 1 <= len(pool) <= 1000):
+        raise bad("selection_pool must be a list of 1 to 1000 finalists")
+    for i, f in enumerate(pool):
+        if not (isinstance(f, dict) and isinstance(f.get("label"), str) and len(f["label"]) <= 200
+                and isinstance(f.get("values"), dict) and sorted(f["values"]) == sorted(names)
+                and all(_num(v) for v in f["values"].values()) and isinstance(f.get("seed", False), bool)
+                and set(f) <= {"label", "values", "seed"}):
+            raise bad(f"selection_pool[{i}] must be a label and a value for each of the run's parameters")
+    sel = state.get("selection")
+    if not (isinstance(sel, list) and len(sel) <= len(pool)):
+        raise bad("selection must list at most one re-evaluation per finalist")
+    for i, r in enumerate(sel):
+        rest = {k: v for k, v in r.items() if k not in ("label", "ok", "seed")} if isinstance(r, dict) else None
+        if not (rest is not None and isinstance(r.get("label"), str) and isinstance(r.get("ok"), bool)
+                and isinstance(r.get("seed"), bool) and _stats(rest)):
+            raise bad(f"selection[{i}] must be a finalist's re-evaluation (label, ok, seed and figures)")
+    chosen = state.get("chosen")
+    if chosen is not None and not (_int(chosen, 0, len(pool) - 1) and len(sel) == len(pool)):
+        raise bad("chosen must be the index of a finalist, after every finalist was re-evaluated")

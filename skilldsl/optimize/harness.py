@@ -22,6 +22,12 @@
   never ends the run.
 - The run's phases are objects (SeedPhase, SearchPhase, FinalPhase) over one shared _Run; its
   checkpoint is a CheckpointStore and its log an EvaluationLog.
+- `finalists=K` (default 0: the algorithm's own answer, as the paper) adds a selection before
+  the final re-evaluation: the algorithm's answer, the K best search candidates (by their
+  averaged fitness) and the seed are each re-evaluated on the same `reeval_runs` seeds (key
+  (6, run)); the best that falls (and veers) in at most 1 of 10 runs is the answer, and only then
+  re-evaluated on the final seeds, so its reported figure is not the selection's lucky draw. If
+  the seed wins, the answer is the seed and the run says so.
 """
 
 from __future__ import annotations
@@ -48,6 +54,7 @@ from .checkpoint import CHECKPOINT, FORMAT, LEGACY_CHECKPOINT
 from .executors import ExecutorHandle, make_executor
 
 REEVAL_RUNS = 10
+OPTIONAL_CONFIG = {"finalists": 0}      # settings a run's config holds only when not the default
 EVAL_TIMEOUT = 60.0        # wall seconds one simulation may take (a walk takes about 0.25 s)
 
 
@@ -367,11 +374,12 @@ def _allowed(runs: int, rate: float) -> int:
     return int(runs * rate + 0.5)          # 1 of 10 (or 9), 3 of 30
 
 
-def verdict(final: dict, max_fall_rate: float = 0.1, seed: dict | None = None) -> str:
+def verdict(final: dict, max_fall_rate: float = 0.1, seed: dict | None = None, seed_won: bool = False) -> str:
     """"ok", or "NOT A RESULT" when the answer fell in more than 1 of every 10 re-evaluation
     runs (rounded to the nearest whole run: 1 of 10 or of 9, 3 of 30 allowed) or veered (its
     heading changed by more than `heading_limit_deg` in more than 1 of 10); and, given the seed's
-    re-evaluation, "NO BETTER THAN THE SEED" when the answer's mean is not above the seed's."""
+    re-evaluation, "NO BETTER THAN THE SEED" when the answer's mean is not above the seed's, or
+    (`seed_won`) when the seed itself won the finalists' selection."""
     runs = int(final.get("runs") or 0)
     if runs == 0:
         return "NOT A RESULT: no runs were evaluated"
@@ -391,7 +399,10 @@ def verdict(final: dict, max_fall_rate: float = 0.1, seed: dict | None = None) -
         elif veers:
             notes.append(f"heading changed by more than {limit:g}° in {veers} of {runs}")
     worse = None
-    if seed and seed.get("mean") is not None and final.get("mean") is not None:
+    if seed_won:
+        worse = ("the seed won the selection among the finalists: no candidate of the search did better "
+                 "(best_params holds the seed's values)")
+    elif seed and seed.get("mean") is not None and final.get("mean") is not None:
         d = final["mean"] - seed["mean"]
         se = math.hypot(final.get("stderr") or 0.0, seed.get("stderr") or 0.0)
         if d <= 0:
@@ -593,7 +604,9 @@ class CheckpointStore:
                 raise RunError(ckpt.legacy_message(legacy))
             else:
                 raise RunError(f"{d}: no checkpoint to resume ({CHECKPOINT} missing)")
-            diff = [k for k in config if state["config"].get(k) != config[k]]
+            keys = list(config) + [k for k in OPTIONAL_CONFIG if k not in config]
+            diff = [k for k in keys if state["config"].get(k, OPTIONAL_CONFIG.get(k))
+                    != config.get(k, OPTIONAL_CONFIG.get(k))]
             if diff:
                 raise RunError(f"{d}: the checkpoint belongs to a run with different "
                                f"{', '.join(diff)}; resume with the same options or choose another --out")
@@ -637,6 +650,7 @@ class _Run:
         self.reeval_runs, self.time_limit, self.hlimit = reeval_runs, time_limit, hlimit
         self.penalty = float(task.penalty)
         self.t_start = time.perf_counter() - state["wall"]
+        self.finalists = Finalists(0)
 
     def checkpoint(self) -> None:
         self.state["wall"] = time.perf_counter() - self.t_start
@@ -725,6 +739,7 @@ class SearchPhase:
             cand = [stats(p, run.penalty) for p in per]
             fs = np.array([c["mean"] for c in cand])
             algorithm.tell(xs, fs)
+            run.finalists.offer(g, xs, fs)
             st["evals"] += len(jobs)
             run.log.write([EvaluationLog.record("search", values[c], jobs[c * avg + r][1], per[c][r], gen=g, cand=c, run=r)
                            for c in range(popsize) for r in range(avg)])
@@ -754,24 +769,100 @@ class SearchPhase:
             rep.generation(row)
 
 
+class Finalists:
+    """The `k` best candidates the search has scored (by their averaged fitness), fed generation by
+    generation, by the search and by the replay of a resumed run alike."""
+
+    def __init__(self, k: int):
+        self.k = int(k)
+        self.rows: list[tuple[float, int, int, np.ndarray]] = []     # (fitness, generation, candidate, x)
+
+    def offer(self, g: int, xs, fs) -> None:
+        if self.k <= 0:
+            return
+        for c, (x, f) in enumerate(zip(xs, fs)):
+            if math.isfinite(float(f)):
+                self.rows.append((float(f), g, c, np.array(x, dtype=float)))
+        self.rows.sort(key=lambda r: (-r[0], r[1], r[2]))
+        del self.rows[4 * self.k:]          # slack for candidates that clip to the same values
+
+    def pool(self, space: ParamSpace, answer: dict, answer_label: str, seed_values: dict) -> list[dict]:
+        """The finalists: the algorithm's answer, the k best distinct search candidates, the seed."""
+        out = [{"label": answer_label, "values": answer}]
+        for f, g, c, x in self.rows:
+            if len(out) > self.k:
+                break
+            v = space.mapping(space.clip(space.from_unit(x)))
+            if all(v != o["values"] for o in out):
+                out.append({"label": f"generation {g + 1}, candidate {c + 1} (search mean {f:.4g})", "values": v})
+        if all(seed_values != o["values"] for o in out):
+            out.append({"label": "the seed", "values": seed_values, "seed": True})
+        return out
+
+
+def _ok(s: dict, runs: int) -> bool:
+    allowed = _allowed(runs, 0.1)
+    return (s.get("falls") or 0) <= allowed and (s.get("veers") or 0) <= allowed
+
+
+def choose(selection: list[dict]) -> int:
+    """The finalist to keep: the best mean among those that fall and veer in at most 1 of 10 runs;
+    when none does, the one with the fewest such runs (then the best mean)."""
+    def key(i):
+        s = selection[i]
+        bad = (s.get("falls") or 0) + (s.get("veers") or 0)
+        m = s["mean"] if s.get("mean") is not None and math.isfinite(s["mean"]) else -math.inf
+        return (1, 0, m) if s["ok"] else (0, -bad, m)
+    return max(range(len(selection)), key=lambda i: (key(i), -i))
+
+
 class FinalPhase:
-    """3. The answer, re-evaluated over fresh noise."""
+    """3. The answer, re-evaluated over fresh noise; with finalists, chosen among them first."""
 
     name = "final"
+
+    def __init__(self, finalists: Finalists | None = None, answer_label: str = "the algorithm's answer"):
+        self.finalists = finalists or Finalists(0)
+        self.answer_label = answer_label
+
+    def select(self, run: _Run, answer: dict) -> dict:
+        """Re-evaluate every finalist on the same selection seeds (key 6); the chosen one's values."""
+        st, space = run.state, run.space
+        if "selection_pool" not in st:
+            st["selection_pool"] = self.finalists.pool(space, answer, self.answer_label,
+                                                       space.mapping(space.defaults))
+            st["selection"] = []
+        pool, sel = st["selection_pool"], st["selection"]
+        st["phase"] = "select"
+        for i in range(len(sel), len(pool)):
+            f = pool[i]
+            s = run.evaluate_fixed("select", f["values"], 6,
+                                   f"selecting: finalist {i + 1} of {len(pool)}, {f['label']} ({run.reeval_runs} runs)")
+            s.pop("per_run_gait", None)
+            sel.append({"label": f["label"], **s, "ok": _ok(s, s["runs"]), "seed": bool(f.get("seed"))})
+            run.checkpoint()
+        i = choose(sel)
+        st["chosen"] = i
+        run.rep.message(f"selected finalist {i + 1} of {len(pool)}: {pool[i]['label']} "
+                        f"({_fmt(sel[i])} on the selection seeds)")
+        return pool[i]["values"]
 
     def run(self, run: _Run, algorithm) -> None:
         st = run.state
         if st.get("final") is not None:       # (a resumed finished run has it already)
             return
         answer = run.space.mapping(run.space.clip(run.space.from_unit(algorithm.answer())))
+        if self.finalists.k > 0:
+            answer = self.select(run, answer)
         st["phase"] = "final"
         st["final"] = run.evaluate_fixed("final", answer, 2, f"re-evaluating the answer ({run.reeval_runs} runs)")
         st["phase"] = "done"
         run.checkpoint()
 
 
-def _rebuild(algo, space, popsize, seed, generations, sigma0, state):
-    """A fresh algorithm, replayed through the generations the checkpoint holds."""
+def _rebuild(algo, space, popsize, seed, generations, sigma0, state, finalists: Finalists | None = None):
+    """A fresh algorithm, replayed through the generations the checkpoint holds (feeding
+    `finalists` the candidates it replays)."""
     algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations, sigma0=sigma0)
     for g, (fs, dg) in enumerate(zip(state["told"], state["asked"])):
         xs = algorithm.ask()
@@ -780,12 +871,14 @@ def _rebuild(algo, space, popsize, seed, generations, sigma0, state):
                            f"candidates than the run had (another version of pycma or numpy?); "
                            f"start again with another --out")
         algorithm.tell(xs, np.asarray(fs, dtype=float))
+        if finalists is not None:
+            finalists.offer(g, xs, fs)
     return algorithm
 
 
-def _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout):
+def _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists=0):
     for name, v in (("budget", budget), ("population size", popsize), ("averaging runs", avg),
-                    ("seed", seed), ("re-evaluation runs", reeval_runs)):
+                    ("seed", seed), ("re-evaluation runs", reeval_runs), ("finalists", finalists)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise RunError(f"{name} must be a whole number, not {v!r}")
     if popsize < 1 or avg < 1:
@@ -798,6 +891,8 @@ def _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_t
         raise RunError(f"the seed must be a whole number >= 0, not {seed}")
     if reeval_runs < 1:
         raise RunError("re-evaluation runs must be at least 1")
+    if finalists < 0:
+        raise RunError(f"finalists must be a whole number >= 0 (0: the algorithm's answer alone), not {finalists}")
     if not (isinstance(sigma0, (int, float)) and math.isfinite(sigma0) and sigma0 > 0):
         raise RunError(f"sigma0 must be a positive finite number (a scale of the step sizes), not {sigma0!r}")
     if eval_timeout is not None and not (isinstance(eval_timeout, (int, float)) and eval_timeout >= 0
@@ -809,14 +904,16 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              avg: int = 5, seed: int = 0, executor: ExecutorHandle | None = None, workers: int | None = None,
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
-             write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT) -> OptimizationResult:
+             write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT,
+             finalists: int = 0) -> OptimizationResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
     (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
     seconds one simulation may take before it is stopped and scored the task's penalty (0 or None:
-    no limit)."""
-    _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout)
-    budget, popsize, avg, seed = int(budget), int(popsize), int(avg), int(seed)
+    no limit). `finalists`: how many of the search's best candidates compete with the algorithm's
+    answer and the seed in a selection before the final re-evaluation (module docstring)."""
+    _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists)
+    budget, popsize, avg, seed, finalists = int(budget), int(popsize), int(avg), int(seed), int(finalists)
     per_gen = popsize * avg
     generations = budget // per_gen
     if generations < 1:
@@ -825,7 +922,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         raise RunError("the skill has no parameters to optimise (declare some with PARAM)")
     config = _roundtrip({"task": task.describe(), "algo": algo, "budget": budget, "popsize": popsize, "avg": avg,
                          "seed": seed, "generations": generations, "params": space.to_list(),
-                         "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0)})
+                         "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0),
+                         **({"finalists": finalists} if finalists else {})})
     rep = as_progress(progress)
     outdir = Path(out) if out is not None else None
     store = CheckpointStore(outdir)
@@ -835,7 +933,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         state = {"format": FORMAT, "config": config, "gen": 0, "evals": 0, "curve": [], "told": [], "asked": [],
                  "seed_eval": None, "final": None, "partial": {}, "wall": 0.0, "failed": 0, "timed_out": 0,
                  "log_bytes": 0, "log_sha256": hashlib.sha256().hexdigest(), "phase": "seed"}
-    algorithm = _rebuild(algo, space, popsize, seed, generations, sigma0, state)
+    pool = Finalists(finalists)
+    algorithm = _rebuild(algo, space, popsize, seed, generations, sigma0, state, pool)
     if outdir is None:
         log = EvaluationLog(None)
     elif fresh:
@@ -851,8 +950,11 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     run = _Run(task, space, seed=seed, handle=handle, rep=rep, state=state, log=log, store=store,
                reeval_runs=reeval_runs, time_limit=float(eval_timeout) if eval_timeout else None,
                hlimit=heading_limit(task))
+    run.finalists = pool
+    own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
-                                       f"{algo} on {task.name} (seed {seed}"), FinalPhase()]
+                                       f"{algo} on {task.name} (seed {seed}"),
+              FinalPhase(pool, answer_label=own_answer)]
     interrupted = False
     broken = None
     try:
@@ -878,21 +980,29 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
             handle.close(cancel=interrupted)
 
     answer = space.mapping(space.clip(space.from_unit(algorithm.answer())))
+    answer_label, seed_won = own_answer, False
+    if state.get("chosen") is not None:
+        chosen = state["selection_pool"][state["chosen"]]
+        answer, answer_label, seed_won = dict(chosen["values"]), chosen["label"], bool(chosen.get("seed"))
     final, seed_eval = state.get("final"), state.get("seed_eval")
     summary = {
         "task": task.name, "algo": algo, "budget": budget, "evaluations": state["evals"],
         "generations": state["gen"], "planned_generations": generations, "popsize": popsize, "avg": avg,
         "seed": seed, "sigma0": float(sigma0), "executor": handle.description,
         "seed_fitness": seed_eval, "final": final,
-        "verdict": verdict(final, seed=seed_eval) if final else "interrupted: no final re-evaluation yet",
+        "verdict": verdict(final, seed=seed_eval, seed_won=seed_won) if final else "interrupted: no final re-evaluation yet",
         "failed_evaluations": state["failed"], "timed_out_evaluations": state.get("timed_out", 0),
         "eval_timeout_s": float(eval_timeout) if eval_timeout else None,
         "wall_seconds": time.perf_counter() - run.t_start,
-        "unit": task.unit, "interrupted": interrupted, "answer": "distribution mean" if algo in ("cma", "cem") else "best candidate",
+        "unit": task.unit, "interrupted": interrupted, "answer": answer_label,
         "params": answer, "task_config": task.describe(),
     }
+    if finalists:
+        summary["finalists"] = finalists
+        if state.get("selection") is not None:
+            summary["selection"] = [{**r, "chosen": i == state.get("chosen")} for i, r in enumerate(state["selection"])]
     if final and seed_eval:
-        summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"])
+        summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
     if final:
         summary["final"] = {**final, **task.extra_summary(final["mean"])}
     if seed_eval:

@@ -23,6 +23,8 @@ BASE = ["--skill", "Kick_L", "--task", "kick", "--workers", "1", "--quiet"]
     ("optimize", ["--sigma0", "inf"], "--sigma0"),
     ("optimize", ["--sigma0", "-1"], "--sigma0"),
     ("optimize", ["--popsize", "0"], "--popsize"),
+    ("optimize", ["--finalists", "-1"], "--finalists"),
+    ("optimize", ["--finalists", "two"], "--finalists"),
     ("optimize", ["--eval-timeout", "-2"], "--eval-timeout"),
     ("evaluate", ["--runs", "0"], "--runs"),
     ("compare-algorithms", ["--reps", "0"], "--reps"),
