@@ -5,9 +5,11 @@
         and the same number of physics steps of the same model by mujoco.rollout with zero
         control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.95).
 
-    python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000]
+    python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000] [--finalists K]
         CMA-ES on WalkFront_S at the paper's budget (50 generations x 30 x 10), wall time and the
         re-evaluated walk speed (10 fresh noisy runs, with falls). Resumable: run it again after Ctrl-C.
+        --finalists K: the harness's selection among the distribution mean, the K best candidates
+        and the seed before the final re-evaluation (docs/optimize.md, "Finalists").
 
     python benchmarks/bench_optimize.py trial [--repeats 5]
         Wall time per simulated second of a time-to-score-length trial (60 s: walks, turns, side
@@ -123,7 +125,7 @@ def trial(repeats: int):
     print(f"ratio trial / walk: {rows['mixed 60 s trial'] / rows['walk_front 15 s']:.2f}  (goal <= 1.0)")
 
 
-def paper(out: str, budget: int, popsize: int, avg: int, workers):
+def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int = 0):
     from skilldsl.optimize import optimize
     from skilldsl.optimize.progress import default_progress
     from pathlib import Path
@@ -134,9 +136,14 @@ def paper(out: str, budget: int, popsize: int, avg: int, workers):
     t0 = time.perf_counter()
     res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=0, out=out,
                    resume=resume, workers=workers, progress=default_progress("CMA-ES, paper budget"),
-                   command=f"python benchmarks/bench_optimize.py paper --out {out} --budget {budget}")
+                   finalists=finalists,
+                   command=f"python benchmarks/bench_optimize.py paper --out {out} --budget {budget}"
+                           + (f" --finalists {finalists}" if finalists else ""))
     s = res.summary
     print(json.dumps({k: s[k] for k in ("evaluations", "seed_fitness", "final", "verdict", "wall_seconds")}, indent=2))
+    for r in s.get("selection") or []:
+        print(f"finalist {r['label']}: {r['mean']:.3f} ± {r['stderr']:.3f} m, fell {r.get('falls')} of {r['runs']}"
+              f", veered {r.get('veers')}" + ("  <- kept" if r["chosen"] else ""))
     print(f"wall time {s['wall_seconds'] / 60:.1f} min (this session: {(time.perf_counter() - t0) / 60:.1f} min); "
           f"speed {s['seed_fitness']['speed_mps']:.3f} -> {s['final']['speed_mps']:.3f} m/s re-evaluated, "
           f"falls {s['final'].get('falls')} of {s['final']['runs']}")
@@ -155,13 +162,14 @@ def main():
     p.add_argument("--popsize", type=int, default=30)
     p.add_argument("--avg", type=int, default=10)
     p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--finalists", type=int, default=0)
     a = ap.parse_args()
     if a.what == "throughput":
         throughput(a.evals)
     elif a.what == "trial":
         trial(a.repeats)
     else:
-        paper(a.out, a.budget, a.popsize, a.avg, a.workers)
+        paper(a.out, a.budget, a.popsize, a.avg, a.workers, a.finalists)
 
 
 if __name__ == "__main__":
