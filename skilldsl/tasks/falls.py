@@ -13,12 +13,20 @@ controller's commanded pose), and the get-up runs from there exactly as the skil
 (GetUp_Front / GetUp_Back), then Stand for SETTLE (0.5 s); up = the detector no longer says
 lying then. One try counts; the machine's retries (up to MAX_GETUPS) are reported besides.
 
-    python -m skilldsl.tasks.falls --seeds 0-29                 # per case and per direction
+Per side (issue 9: get-ups "from the front, the back and either side"): the sideways falls are
+split by the side they lean to at the fall (`Fall.side`, the summary's `by_side`), and for each
+seed the robot also starts, clean, lying on its left and on its right side (`side_start`: the
+clean `lying=` start of Simulator.reset turned onto a side; the detector then says front or
+back on the first cycle and the get-up A0's ON FALL rule names for that runs; `clean_sides`).
+
+    python -m skilldsl.tasks.falls --seeds 0-29                 # per case, direction and side
     python -m skilldsl.tasks.falls --seeds 100-129 --skills my_getup.skill --format json
     python -m skilldsl.tasks.falls --seeds 100-129 --compare old_getup.skill   # both, same falls
 
 From Python: `collect(world, skills, seeds)` -> [Fall]; `get_up(world, skills, fall)` ->
-GetUpResult (the world is left where the get-up left it); `measure(...)` does both and sums up.
+GetUpResult (the world is left where the get-up left it); `measure(...)` does both;
+`summary(results)` sums up; `side_starts(world, skills, seeds)` -> the clean side starts' [Fall],
+`side_summary(results)` sums them up per side.
 """
 
 from __future__ import annotations
@@ -69,6 +77,14 @@ class Fall:
     def sideways(self) -> bool:
         """Leaning more to a side than to the front or back at the fall."""
         return 45.0 < abs(self.bearing_deg) < 135.0
+
+    @property
+    def side(self) -> str | None:
+        """"left" | "right": the side a sideways fall leans to (bearing > 0: left); None when
+        the fall leans more to the front or back."""
+        if not self.sideways:
+            return None
+        return "left" if self.bearing_deg > 0 else "right"
 
 
 @dataclass
@@ -172,6 +188,49 @@ def collect(world, skills: Mapping, seeds: Iterable[int], cases: Sequence[str] =
     return out
 
 
+SIDES = ("left", "right")
+
+
+def lie_on_side(world, seed: int, side: str) -> None:
+    """`world.reset(seed)` (the noisy reset pose and heading), then the whole robot turned 90°
+    about its own forward axis onto its `side` ("left": the left side down, the torso's up axis
+    pointing to its left) and lowered onto the ground at rest: the clean `lying=` start of
+    Simulator.reset ("front" | "back") for the two sides."""
+    import mujoco
+    if side not in SIDES:
+        raise ValueError(f"side must be one of {SIDES}, not {side!r}")
+    world.reset(seed)
+    m, d = world.model, world.data
+    a = world.root_qadr
+    ang = -math.pi / 2 if side == "left" else math.pi / 2     # about the body's x axis
+    qroll = np.array([math.cos(ang / 2), math.sin(ang / 2), 0.0, 0.0])
+    qt = np.zeros(4)
+    mujoco.mju_mulQuat(qt, d.qpos[a + 3:a + 7].copy(), qroll)
+    d.qpos[a + 3:a + 7] = qt
+    d.qvel[:] = 0
+    mujoco.mj_kinematics(m, d)
+    d.qpos[a + 2] += -world._lowest_point() + 0.001
+    mujoco.mj_forward(m, d)
+
+
+def side_start(world, skills: Mapping, seed: int, side: str) -> Fall:
+    """A clean start lying on `side`, as the skill machine meets it: the robot laid on its side
+    (`lie_on_side`), the INITIAL Stand plays until the fall detector trips (the first cycle) and
+    says front or back (the torso's forward axis below the horizon or not): the Fall of that
+    cycle, from which `get_up` plays the get-up the agent's ON FALL rule names for it."""
+    lie_on_side(world, seed, side)
+    tr = Trial(world, seed)
+    tr.set_skill(skills["Stand"])
+    t_fall = tr.play(cycles_for(1.0, tr.cycle), stop_at_fall=True)
+    if t_fall is None:
+        raise RuntimeError(f"seed {seed}: lying on the {side} side, the fall detector did not trip")
+    return _fall_state(world, tr, seed, "lying " + side, "Stand", t_fall, 0)
+
+
+def side_starts(world, skills: Mapping, seeds: Iterable[int], sides: Sequence[str] = SIDES) -> list[Fall]:
+    return [side_start(world, skills, int(s), side) for side in sides for s in seeds]
+
+
 def resume(world, fall: Fall) -> Trial:
     """A Trial at the fall's cycle, as the machine has it there: the world in the fall's state,
     the controller's commands and noise stream where they were, the detector saying lying."""
@@ -233,20 +292,39 @@ def measure(world, skills: Mapping, seeds: Iterable[int], cases: Sequence[str] =
     return [get_up(world, skills, f, retries=retries) for f in falls]
 
 
+def _row(rs: Sequence[GetUpResult]) -> dict:
+    n = len(rs)
+    ups = sum(r.up for r in rs)
+    t = [r.up_after for r in rs if r.up_after is not None]
+    return {"falls": n, "up_one_try": ups, "rate": round(ups / n, 3) if n else None,
+            "stays_up": sum(r.stays_up for r in rs),
+            "up_within_retries": sum(r.tries > 0 for r in rs),
+            "mean_time_to_up_s": round(float(np.mean(t)), 2) if t else None}
+
+
+def _side_row(rs: Sequence[GetUpResult]) -> dict:
+    """A row, and per first get-up played: [up in one try, tries]; the seeds not up in one try
+    (`failed_seeds`) and, for falls of the fall test, [seed, case] of each (`failed`)."""
+    out = _row(rs)
+    out["by_getup"] = {g: [sum(r.up for r in rs if r.getup == g), sum(r.getup == g for r in rs)]
+                       for g in GETUP.values() if any(r.getup == g for r in rs)}
+    failed = sorted((r.fall.seed, r.fall.case) for r in rs if not r.up)
+    out["failed_seeds"] = [s for s, _ in failed]
+    if any(c in CASES for _, c in failed):
+        out["failed"] = [[s, c] for s, c in failed]
+    return out
+
+
 def summary(results: Sequence[GetUpResult]) -> dict:
-    """Success rates (one try) per case, per direction, sideways falls, natural falls; mean time to up."""
-    def row(rs):
-        n = len(rs)
-        ups = sum(r.up for r in rs)
-        t = [r.up_after for r in rs if r.up_after is not None]
-        return {"falls": n, "up_one_try": ups, "rate": round(ups / n, 3) if n else None,
-                "stays_up": sum(r.stays_up for r in rs),
-                "up_within_retries": sum(r.tries > 0 for r in rs),
-                "mean_time_to_up_s": round(float(np.mean(t)), 2) if t else None}
-    out = {"all": row(results), "by_direction": {}, "by_case": {}}
+    """Success rates (one try) per case, per direction, sideways falls (also split by the side
+    they lean to at the fall, `by_side`: Fall.side), natural falls; mean time to up."""
+    row = _row
+    out = {"all": row(results), "by_direction": {}, "by_side": {}, "by_case": {}}
     for d in ("front", "back"):
         out["by_direction"][d] = row([r for r in results if r.fall.direction == d])
         out["by_direction"][d + " (sideways)"] = row([r for r in results if r.fall.direction == d and r.fall.sideways])
+    for side in SIDES:
+        out["by_side"][side + " (sideways)"] = _side_row([r for r in results if r.fall.side == side])
     for c in CASES:
         rs = [r for r in results if r.fall.case == c]
         if rs:
@@ -258,6 +336,12 @@ def summary(results: Sequence[GetUpResult]) -> dict:
                         "up_then_fell": r.up and not r.stays_up}
                        for r in results if not r.stays_up]
     return out
+
+
+def side_summary(results: Sequence[GetUpResult]) -> dict:
+    """The clean side starts' results (`side_start`) per side: a row with the get-ups the
+    detector chose ("by_getup": [up in one try, tries]) and the seeds not up in one try."""
+    return {side: _side_row([r for r in results if r.fall.case == "lying " + side]) for side in SIDES}
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -293,11 +377,24 @@ def _line(name: str, r: dict) -> str:
             f"mean time to up {t}")
 
 
+def _getups(r: dict) -> str:
+    """"; GetUp_Back 17/17, GetUp_Front 0/13; not up in one try: seeds 100, 103 (Side_L)" (a
+    side row's extras: the first get-up's one-try ups per get-up played, the failed seeds)."""
+    g = ", ".join(f"{k} {u}/{n}" for k, (u, n) in r.get("by_getup", {}).items())
+    failed = r.get("failed") or [[s, None] for s in r.get("failed_seeds") or []]
+    seeds = ", ".join(f"{s} ({c})" if c else str(s) for s, c in failed)
+    return (f"; {g}" if g else "") + (f"; not up in one try: seeds {seeds}" if seeds else "")
+
+
 def _print(s: dict, title: str, failures: bool) -> None:
     print(title)
     print(_line("all", s["all"]))
     for k, r in s["by_direction"].items():
         print(_line(k, r))
+    for k, r in s["by_side"].items():
+        print(_line(k, r) + _getups(r))
+    for k, r in s["clean_sides"].items() if s.get("clean_sides") else ():
+        print(_line(f"{k} (clean start)", r) + _getups(r))
     for k, r in s["by_case"].items():
         print(_line(k, r))
     print(_line("natural falls", s["natural"]))
@@ -317,12 +414,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--robot-type", type=int, default=0)
     ap.add_argument("--format", choices=("text", "json"), default="text")
     ap.add_argument("--show-failures", action="store_true", help="one line per failed get-up (text format)")
+    ap.add_argument("--no-clean-sides", action="store_true",
+                    help="skip the clean starts lying on the left and on the right side (one per seed and side)")
     a = ap.parse_args(argv)
     from ..sim import Simulator
     world = Simulator(robot_type=a.robot_type, noise=True)
     skills = _skills(a.skills, a.robot_type)
     t0 = time.perf_counter()
-    falls = collect(world, skills, parse_seeds(a.seeds), a.cases)
+    seeds = parse_seeds(a.seeds)
+    falls = collect(world, skills, seeds, a.cases)
+    starts = [] if a.no_clean_sides else side_starts(world, skills, seeds)
     runs = [("get-ups: " + (", ".join(a.skills) or "the library's"), skills)]
     if a.compare:
         other = dict(skills)
@@ -332,13 +433,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     for title, sk in runs:
         s = summary(measure(world, sk, (), falls=falls))
         s.update(getups=title, seeds=a.seeds)
+        if starts:
+            s["clean_sides"] = side_summary(measure(world, sk, (), falls=starts))
         out.append(s)
     wall = round(time.perf_counter() - t0, 1)
     if a.format == "json":
         print(json.dumps(out if a.compare else out[0], indent=1))
         return 0
     print(f"seeds {a.seeds}, cases {', '.join(a.cases)}: {len(falls)} falls "
-          f"({sum(f.direction == 'front' for f in falls)} front, {sum(f.direction == 'back' for f in falls)} back)")
+          f"({sum(f.direction == 'front' for f in falls)} front, {sum(f.direction == 'back' for f in falls)} back; "
+          f"sideways {sum(f.side == 'left' for f in falls)} to the left, {sum(f.side == 'right' for f in falls)} "
+          f"to the right)" + (f"; clean starts lying on each side: {len(seeds)}" if starts else ""))
     for s in out:
         _print(s, s["getups"], a.show_failures)
     print(f"wall {wall} s")
