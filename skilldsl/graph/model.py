@@ -157,9 +157,12 @@ class AgentGraph:
         g = self.graph
         return list(g.predecessors(name)) if name in g else []
 
-    def getup_for(self, direction: str) -> str | None:
-        """The get-up for a fall in `direction` ("front", "back", "left", "right"): its own rule,
-        else the ON FALL ANY rule, else None (a fall then ends the run)."""
+    def getup_for(self, direction: str, side: str | None = None) -> str | None:
+        """The get-up for a fall in `direction` ("front", "back", "left", "right"): with `side`
+        ("left"/"right": the robot lies squarely on that side), that side's rule first; then the
+        direction's own rule, else the ON FALL ANY rule, else None (a fall then ends the run)."""
+        if side and str(side).lower() in self.fall_rules:
+            return self.fall_rules[str(side).lower()].skill
         rule = self.fall_rules.get(str(direction).lower()) or self.fall_rules.get("any")
         return rule.skill if rule is not None else None
 

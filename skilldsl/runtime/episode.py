@@ -25,12 +25,17 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .falls import FallDetector, angles_from_quat, nose_down_from_quat
+from .falls import FallDetector, angles_from_quat, nose_down_from_quat, side_from_quat
 from .player import EPS, KeyframePlayer
 from .result import RunResult, measure
 from .servo import Servo
 
-GETUP = {"front": "GetUp_Front", "back": "GetUp_Back"}
+GETUP = {"front": "GetUp_Front", "back": "GetUp_Back", "left": "GetUp_Back", "right": "GetUp_Back"}
+
+
+def getup_key(falls) -> str:
+    """What a get-up is chosen by: the side a robot lies squarely on, else front or back."""
+    return falls.side or falls.direction or "front"
 SUPPORT_SKILLS = ("Stand", *GETUP.values())   # what a run uses besides its own skills: the lead-in and recovery
 STAND_AFTER_GETUP = 0.5   # s of Stand after a get-up before the plan resumes
 MAX_GETUPS = 3            # get-up attempts per fall
@@ -199,7 +204,8 @@ class Trial:
         end = int(bad[0]) if len(bad) else len(ob)
         yaw, pitch, roll = angles_from_quat(ob.torso_quat[:end])
         first, lying = self.falls.scan(ob.time[:end], ob.torso_pos[:end, 2], pitch, roll,
-                                       nose_down_from_quat(ob.torso_quat[:end]), stop_at_fall=stop_at_fall)
+                                       nose_down_from_quat(ob.torso_quat[:end]), stop_at_fall=stop_at_fall,
+                                       side=side_from_quat(ob.torso_quat[:end]))
         t_fall = None if first is None else float(ob.time[first])
         if first is not None and stop_at_fall:
             return first + 1, t_fall, lying
@@ -327,7 +333,7 @@ class _PlanRun:
                 return False
             if not tr.falls.lying:
                 return True
-            direction = tr.falls.direction or direction
+            direction = getup_key(tr.falls) if tr.falls.direction else direction
         return False
 
     def entries(self, first: int, fell: tuple[float, int] | None = None) -> None:
@@ -358,7 +364,7 @@ class _PlanRun:
                 else:
                     t_fall, pending = pending, None
                 res.falls.append(round(t_fall, 4))
-                if self.recover and self.get_up(tr.falls.direction, end_k):
+                if self.recover and self.get_up(getup_key(tr.falls), end_k):
                     res.recovered += 1
                     if tr.k >= end_k:
                         break

@@ -13,6 +13,11 @@ FALL_HEIGHT = 0.55
 FALL_TILT_DEG = 55.0
 UP_HEIGHT = 0.80
 UP_TILT_DEG = 25.0
+# Lying on a side: the torso's lateral axis within SIDE_DEG of vertical (a robot at rest on its
+# side; a falling robot is past this only once it has come down, not at the cycle it is detected).
+SIDE_DEG = 25.0
+_SIDE_COS = math.cos(math.radians(SIDE_DEG))
+SIDES = {1: "right", -1: "left", 0: None}
 
 
 def torso_angles(R: np.ndarray) -> tuple[float, float, float]:
@@ -49,6 +54,14 @@ def nose_down_from_quat(quat: np.ndarray) -> np.ndarray:
     return 2 * (q[..., 1] * q[..., 3] - q[..., 0] * q[..., 2]) < 0
 
 
+def side_from_quat(quat: np.ndarray) -> np.ndarray:
+    """+1 where the torso lies on its right side (its left axis points up, within SIDE_DEG of
+    vertical), -1 on its left side, 0 otherwise; quaternions (w, x, y, z) [..., 4]."""
+    q = np.asarray(quat, dtype=float)
+    r21 = 2 * (q[..., 2] * q[..., 3] + q[..., 0] * q[..., 1])      # world z of the body's y (left) axis
+    return np.where(r21 > _SIDE_COS, 1, np.where(r21 < -_SIDE_COS, -1, 0))
+
+
 def tilt_deg(pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(np.cos(pitch) * np.cos(roll), -1.0, 1.0)))
 
@@ -60,34 +73,43 @@ class FallDetector:
 
     def reset(self) -> None:
         self.lying = False
-        self.direction: str | None = None
+        self.direction: str | None = None     # "front" | "back" while lying
+        self.side: str | None = None          # "left" | "right" while lying squarely on a side
         self.times: list[float] = []
 
-    def update(self, t: float, z: float, pitch: float, roll: float, nose_down: bool | None = None) -> tuple[bool, bool, str | None]:
+    def update(self, t: float, z: float, pitch: float, roll: float, nose_down: bool | None = None,
+               side: int = 0) -> tuple[bool, bool, str | None]:
         """(fell now, lying, direction) after a cycle ending at time t. `nose_down`: the torso's
-        forward axis points below the horizon (decides front/back; else the sign of pitch)."""
+        forward axis points below the horizon (decides front/back; else the sign of pitch);
+        `side`: `side_from_quat`'s value for the cycle (sets `self.side` while lying)."""
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, math.cos(pitch) * math.cos(roll)))))
         if not self.lying:
             if z < FALL_HEIGHT * self.standing_z or tilt > FALL_TILT_DEG:
                 self.lying = True
                 front = nose_down if nose_down is not None else pitch >= 0
                 self.direction = "front" if front else "back"
+                self.side = SIDES[int(side)]
                 self.times.append(t)
                 return True, True, self.direction
             return False, False, None
         if z > UP_HEIGHT * self.standing_z and tilt < UP_TILT_DEG:
             self.lying = False
-            self.direction = None
-        elif nose_down is not None:
-            self.direction = "front" if nose_down else "back"    # it may have rolled over
+            self.direction = self.side = None
+        else:
+            if nose_down is not None:
+                self.direction = "front" if nose_down else "back"    # it may have rolled over
+            self.side = SIDES[int(side)]
         return False, self.lying, self.direction
 
     def scan(self, t: np.ndarray, z: np.ndarray, pitch: np.ndarray, roll: np.ndarray,
-             nose_down: np.ndarray, stop_at_fall: bool = False) -> tuple[int | None, np.ndarray]:
+             nose_down: np.ndarray, stop_at_fall: bool = False,
+             side: np.ndarray | None = None) -> tuple[int | None, np.ndarray]:
         """`update` over many cycles at once (arrays, one entry per cycle). Returns (index of the
         first fall, or None; lying flag per cycle processed). With stop_at_fall the scan ends at
         the first fall (the detector's state is then that cycle's); otherwise it runs through."""
         n = len(z)
+        if side is None:
+            side = np.zeros(n, dtype=int)
         tilt = tilt_deg(pitch, roll)
         fall_c = (z < FALL_HEIGHT * self.standing_z) | (tilt > FALL_TILT_DEG)
         up_c = (z > UP_HEIGHT * self.standing_z) & (tilt < UP_TILT_DEG)
@@ -101,6 +123,7 @@ class FallDetector:
                     break
                 self.lying = True
                 self.direction = "front" if bool(nose_down[j]) else "back"
+                self.side = SIDES[int(side[j])]
                 self.times.append(float(t[j]))
                 lying[j] = True
                 if first is None:
@@ -113,10 +136,11 @@ class FallDetector:
                 lying[i:j] = True
                 if j > i:
                     self.direction = "front" if bool(nose_down[j - 1]) else "back"
+                    self.side = SIDES[int(side[j - 1])]
                 if j >= n:
                     break
                 self.lying = False
-                self.direction = None
+                self.direction = self.side = None
                 i = j + 1
         return first, lying
 

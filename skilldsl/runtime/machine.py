@@ -242,7 +242,7 @@ class SkillMachine:
         tr.falls.append((round(t_fall, 4), self.current, direction, self.entered_by))
         if self.entered_by is not None:
             tr.edge_falls[self.entered_by] = tr.edge_falls.get(self.entered_by, 0) + 1
-        g = self.agent.getup_for(direction)
+        g = self.agent.getup_for(direction, side=self.trial.falls.side)
         if g is None:
             tr.stuck = f"fell to the {direction} in {self.current}; the agent has no get-up for it"
             return False
@@ -268,7 +268,7 @@ class SkillMachine:
                 self.phase, self.tries = None, 0
             else:
                 direction = tr.falls.direction or "front"
-                g = self.agent.getup_for(direction)
+                g = self.agent.getup_for(direction, side=tr.falls.side)
                 if g is None or self.tries >= self.max_getups:
                     self.trace.stuck = (f"still lying ({direction}) after {self.tries} get-up tries"
                                         if g is not None else f"lying ({direction}) with no get-up for it")

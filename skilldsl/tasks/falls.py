@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..runtime.episode import GETUP, Trial, cycles_for, cycles_to_done
+from ..runtime.episode import GETUP, Trial, cycles_for, cycles_to_done, getup_key
 from ..runtime.falls import angles_from_quat
 from ..runtime.machine import MAX_GETUPS, SETTLE
 
@@ -72,6 +72,12 @@ class Fall:
     command: np.ndarray      # the last command (rad) and commanded pose (deg) of the controller
     desired: np.ndarray
     snapshot: object = field(repr=False)
+    lies_on: str | None = None   # "left" | "right": the detector says it lies squarely on that side
+
+    @property
+    def getup_key(self) -> str:
+        """What the machine chooses the get-up by (runtime.episode.getup_key)."""
+        return self.lies_on or self.direction
 
     @property
     def sideways(self) -> bool:
@@ -174,7 +180,8 @@ def _fall_state(world, tr: Trial, seed, case, skill, t_fall, pushes) -> Fall:
     return Fall(seed=int(seed), case=case, skill=skill, direction=tr.falls.direction or "front",
                 t=round(float(t_fall), 4), natural=pushes == 0, pushes=pushes,
                 bearing_deg=round(math.degrees(math.atan2(left, fwd)), 1), k=tr.k,
-                command=tr.command.copy(), desired=tr.desired.copy(), snapshot=world.snapshot())
+                command=tr.command.copy(), desired=tr.desired.copy(), snapshot=world.snapshot(),
+                lies_on=tr.falls.side)
 
 
 def collect(world, skills: Mapping, seeds: Iterable[int], cases: Sequence[str] = CASES) -> list[Fall]:
@@ -239,7 +246,7 @@ def resume(world, fall: Fall) -> Trial:
     tr.k = fall.k
     tr.command = fall.command.copy()
     tr.desired = fall.desired.copy()
-    tr.falls.lying, tr.falls.direction = True, fall.direction
+    tr.falls.lying, tr.falls.direction, tr.falls.side = True, fall.direction, fall.lies_on
     return tr
 
 
@@ -252,7 +259,7 @@ def get_up(world, skills: Mapping, fall: Fall, *, settle: float = SETTLE, max_ge
     tr = resume(world, fall)
     cyc = tr.cycle
     settle_n = max(1, int(round(settle / cyc)))
-    direction = fall.direction
+    direction = fall.getup_key
     first = GETUP[direction]
     up1, up_after, end = False, None, (None, 0.0, 0.0)
     tries = tries_up = 0
@@ -278,7 +285,7 @@ def get_up(world, skills: Mapping, fall: Fall, *, settle: float = SETTLE, max_ge
             break
         if not retries or tr.stopped:
             break
-        direction = tr.falls.direction or "front"
+        direction = getup_key(tr.falls)
     stays = False
     if up1:
         stays = tr.play(cycles_for(stay, cyc), stop_at_fall=True) is None and not tr.stopped

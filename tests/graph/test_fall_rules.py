@@ -291,7 +291,7 @@ def test_decouple_keeps_fall_and_behaviour_lines():
     res = decouple_text(a1, "WalkFront_S", "WalkFront_F")
     assert res.ok
     kept = [ln for ln in a1.file.text.splitlines() if ln.startswith(("ON FALL", "BEHAVIOUR", "GetUp_"))]
-    assert len(kept) == 5 and all(ln in res.text.splitlines() for ln in kept)
+    assert len(kept) == 7 and all(ln in res.text.splitlines() for ln in kept)      # 4 ON FALL, BEHAVIOUR, 2 edges
 
 
 def test_decouple_round_trip_keeps_the_rules(tmp_path):

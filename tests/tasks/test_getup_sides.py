@@ -76,7 +76,8 @@ def test_lying_on_a_side_start(world, skills, side, sign):
 
 def test_side_start_picks_the_machines_getup(world):
     """A0's skill machine started lying on a side switches, on the first cycle, to the get-up
-    side_start's fall names (ON FALL FRONT/BACK for the detector's direction)."""
+    side_start's fall names: lying squarely on a side, the detector says so and A0's ON FALL
+    LEFT/RIGHT rule (GetUp_Back) applies, whatever front/back it also says."""
     from skilldsl.graph.load import load_agent_text
     from skilldsl.runtime.machine import SkillMachine
     ag = load_agent_text(Path("library/agents/A0.agent").read_text(), "library/agents/A0.agent",
@@ -86,7 +87,8 @@ def test_side_start_picks_the_machines_getup(world):
         m = SkillMachine(ag, world, seed=seed)
         tr = m.run(lambda v: "Stand", until_s=0.1)
         f = F.side_start(world, m.skills, seed, side)
-        assert tr.transitions[0] == (pytest.approx(f.t), "Stand", ag.getup_for(f.direction), "fall")
+        assert f.lies_on == side and ag.getup_for(f.direction, side=f.lies_on) == "GetUp_Back"
+        assert tr.transitions[0] == (pytest.approx(f.t), "Stand", "GetUp_Back", "fall")
 
 
 @pytest.mark.slow
@@ -105,9 +107,6 @@ def test_each_side_gets_up_from_clean_starts(world, skills):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 9's criterion not met from clean side starts: the detector says "
-                   "front for about half of them and GetUp_Front then ends on the back (docs/skills.md, "
-                   "'Get-ups per side')")
 def test_each_side_gets_up_in_29_of_30_clean_tries_in_one_try(world, skills):
     s = F.side_summary(F.measure(world, skills, (), falls=F.side_starts(world, skills, HELD_OUT), retries=False))
     for side in F.SIDES:
