@@ -5,11 +5,12 @@
         and the same number of physics steps of the same model by mujoco.rollout with zero
         control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.95).
 
-    python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000] [--finalists K]
+    python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000] [--finalists K] [--reeval N]
         CMA-ES on WalkFront_S at the paper's budget (50 generations x 30 x 10), wall time and the
         re-evaluated walk speed (10 fresh noisy runs, with falls). Resumable: run it again after Ctrl-C.
         --finalists K: the harness's selection among the distribution mean, the K best candidates
-        and the seed before the final re-evaluation (docs/optimize.md, "Finalists").
+        and the seed before the final re-evaluation (docs/optimize.md, "Finalists"); --reeval N
+        runs for the seed, each finalist and the answer (default 10).
 
     python benchmarks/bench_optimize.py trial [--repeats 5]
         Wall time per simulated second of a time-to-score-length trial (60 s: walks, turns, side
@@ -125,7 +126,7 @@ def trial(repeats: int):
     print(f"ratio trial / walk: {rows['mixed 60 s trial'] / rows['walk_front 15 s']:.2f}  (goal <= 1.0)")
 
 
-def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int = 0):
+def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int = 0, reeval: int = 10):
     from skilldsl.optimize import optimize
     from skilldsl.optimize.progress import default_progress
     from pathlib import Path
@@ -136,9 +137,9 @@ def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int
     t0 = time.perf_counter()
     res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=0, out=out,
                    resume=resume, workers=workers, progress=default_progress("CMA-ES, paper budget"),
-                   finalists=finalists,
+                   finalists=finalists, reeval_runs=reeval,
                    command=f"python benchmarks/bench_optimize.py paper --out {out} --budget {budget}"
-                           + (f" --finalists {finalists}" if finalists else ""))
+                           + (f" --finalists {finalists}" if finalists else "") + (f" --reeval {reeval}" if reeval != 10 else ""))
     s = res.summary
     print(json.dumps({k: s[k] for k in ("evaluations", "seed_fitness", "final", "verdict", "wall_seconds")}, indent=2))
     for r in s.get("selection") or []:
@@ -163,13 +164,14 @@ def main():
     p.add_argument("--avg", type=int, default=10)
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--finalists", type=int, default=0)
+    p.add_argument("--reeval", type=int, default=10)
     a = ap.parse_args()
     if a.what == "throughput":
         throughput(a.evals)
     elif a.what == "trial":
         trial(a.repeats)
     else:
-        paper(a.out, a.budget, a.popsize, a.avg, a.workers, a.finalists)
+        paper(a.out, a.budget, a.popsize, a.avg, a.workers, a.finalists, a.reeval)
 
 
 if __name__ == "__main__":
