@@ -101,7 +101,7 @@ def cap_per_file(diags: Iterable[Diagnostic], limit: int | None = MAX_PER_FILE
     seen: dict[str, int] = {}
     left: dict[str, int] = {}
     for d in sorted(diags, key=sort_key):
-        f = d.span.file if d.span else ""
+        f = str(d.span.file) if d.span else ""
         seen[f] = seen.get(f, 0) + 1
         if limit is not None and seen[f] > limit:
             left[f] = left.get(f, 0) + 1
@@ -135,7 +135,7 @@ def has_errors(diags: Iterable[Diagnostic]) -> bool:
 
 def sort_key(d: Diagnostic):
     s = d.span
-    return (s.file if s else "", s.line if s else 0, s.column if s else 0, d.code)
+    return (str(s.file) if s else "", s.line if s else 0, s.column if s else 0, d.code)
 
 
 def render_all(diags: Iterable[Diagnostic], fmt: str = "text", color: bool = False,

@@ -259,7 +259,7 @@ def load_agent_text(text: str, path: str = "<agent>", *, base_dir: str | Path | 
         elif isinstance(st, Require):
             g.rules.append(st)
     first = next(iter(af.statements), None)
-    at = Span(path, first.span.line if first else 1, 1)
+    at = Span(str(path), first.span.line if first else 1, 1)
     if not g.nodes and not g.loaded and not any(d.code == "G002" for d in diags):
         diags.append(error("G109", "the agent has no skills", at,
                            "an agent is USE lines, an INITIAL skill and its transitions (docs/agents.md)",
