@@ -27,6 +27,9 @@ def _add_task_args(p, params_help="parameter file (TOML or UT tab form): startin
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
+    p.add_argument("--fall-cost", type=positive(allow_zero=True), default=0.0, metavar="M",
+                   help="walk_front / walk_back: metres a run that falls loses besides the time its get-up "
+                        "takes (default 0, the paper's metric)")
 
 
 def _add_exec_args(p):
@@ -127,6 +130,9 @@ def _load_task(args):
         return None, fail("--skill is required (the skill to optimise)" + (" or --behaviour" if is_agent else ""))
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
+    if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back")):
+        return None, fail("--fall-cost applies to the walk_front and walk_back tasks only (walk_side and turn "
+                          "have their own fall cost; time_to_score pays falls in time)")
     if is_agent or args.task == "time_to_score":
         if not is_agent:
             return None, fail(f"--task time_to_score needs an .agent file, not {args.skillfile}")
@@ -152,7 +158,8 @@ def _load_task(args):
     why = mujoco_problem()          # (every simulation would fail: say why once, before any runs)
     if why:
         return None, fail(why)
-    task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise)
+    task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise,
+                             **({"fall_cost": float(args.fall_cost)} if args.fall_cost else {}))
     diags += tdiags
     if task is not None and args.params:
         diags += _unused_params(args, task)
@@ -220,6 +227,8 @@ def _command_line(args) -> str:
         parts += ["--params", p]
     if args.no_noise:
         parts.append("--no-noise")
+    if args.fall_cost:
+        parts += ["--fall-cost", f"{args.fall_cost:g}"]
     return shlex.join(parts)
 
 

@@ -205,24 +205,39 @@ def _shown(path: str) -> str:
 
 class WalkFront(SkillTask):
     """The paper's metric: forward displacement of the torso in 15 s of the walk, from Stand. A
-    fall costs what it costs in the paper: the get-up runs while the clock keeps going."""
+    fall costs what it costs in the paper: the get-up runs while the clock keeps going. With
+    `fall_cost=M` (`--fall-cost M`) a run that falls also loses M metres: a walk that falls one
+    run in four then scores below a slower one that stands (docs/optimize.md)."""
 
     name = "walk_front"
     unit = "m"
     penalty = -2.0
     heading_limit_deg = 45.0     # the verdict calls an answer that turns more than this "veers"
 
-    def score(self, res):
+    @property
+    def fall_cost(self) -> float:
+        return float(self.opts.get("fall_cost") or 0.0)
+
+    def distance(self, res) -> float:
         return res.forward_m
+
+    def score(self, res):
+        return self.distance(res) - (self.fall_cost if res.fell else 0.0)
 
     def extra_summary(self, mean):
         return {"speed_mps": mean / self.seconds}
+
+    def describe(self):
+        d = super().describe()
+        if self.fall_cost:
+            d["fall_cost"] = self.fall_cost
+        return d
 
 
 class WalkBack(WalkFront):
     name = "walk_back"
 
-    def score(self, res):
+    def distance(self, res):
         return -res.forward_m
 
 
