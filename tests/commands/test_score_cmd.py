@@ -317,11 +317,11 @@ def test_ctrl_c_keeps_finished_trials_and_says_how_to_resume(tmp_path):
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     assert p.returncode == 130, err
-    assert "Traceback" not in err and "interrupted:" in err and "--resume" in err
+    assert "Traceback" not in err and "interrupted:" in err and "--resume" in err, err
     kept, _ = cmd.read_trials(out / "trials.jsonl")
-    assert 2 <= len(kept) < 40 and [t.seed for t in kept] == list(range(len(kept)))
+    assert 2 <= len(kept) < 40 and [t.seed for t in kept] == list(range(len(kept))), (len(kept), err)
     resume = err.strip().splitlines()[-1].strip()
-    assert resume.startswith("skilldsl score ") and resume.endswith("--resume")
+    assert resume.startswith("skilldsl score ") and resume.endswith("--resume"), err
     assert main(resume.split()[1:3] + ["--runs", str(len(kept) + 1), "--cap", "20", "--out", str(out),
                                      "--workers", "1", "--quiet", "--resume"]) == 0
     assert [t.seed for t in cmd.read_trials(out / "trials.jsonl")[0]] == list(range(len(kept) + 1))
