@@ -307,8 +307,11 @@ def test_ctrl_c_keeps_finished_trials_and_says_how_to_resume(tmp_path):
     out = tmp_path / "run"
     argv = [sys.executable, "-m", "skilldsl", "score", str(A0), "--runs", "40", "--cap", "20", "--out", str(out),
             "--workers", "1"]
+    # Ctrl-C's default for the command even where this test runs with SIGINT ignored (a job started
+    # in the background by a non-interactive shell inherits SIG_IGN, and Python then keeps it)
     p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         env=dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2])))
+                         env=dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2])),
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.time()
     while time.time() - t0 < 120:
         time.sleep(0.2)
