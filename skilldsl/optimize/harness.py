@@ -644,13 +644,14 @@ def _roundtrip(o):
 class _Run:
     """What the phases share: the task, the space, seeds, executor, progress, state, log, store."""
 
-    def __init__(self, task, space, *, seed, handle, rep, state, log, store, reeval_runs, time_limit, hlimit):
+    def __init__(self, task, space, *, seed, handle, rep, state, log, store, reeval_runs, time_limit, hlimit,
+                 finalists: "Finalists"):
         self.task, self.space, self.seed, self.handle, self.rep = task, space, seed, handle, rep
         self.state, self.log, self.store = state, log, store
         self.reeval_runs, self.time_limit, self.hlimit = reeval_runs, time_limit, hlimit
         self.penalty = float(task.penalty)
         self.t_start = time.perf_counter() - state["wall"]
-        self.finalists = Finalists(0)
+        self.finalists = finalists
 
     def checkpoint(self) -> None:
         self.state["wall"] = time.perf_counter() - self.t_start
@@ -821,16 +822,15 @@ class FinalPhase:
 
     name = "final"
 
-    def __init__(self, finalists: Finalists | None = None, answer_label: str = "the algorithm's answer"):
-        self.finalists = finalists or Finalists(0)
+    def __init__(self, answer_label: str = "the algorithm's answer"):
         self.answer_label = answer_label
 
     def select(self, run: _Run, answer: dict) -> dict:
         """Re-evaluate every finalist on the same selection seeds (key 6); the chosen one's values."""
         st, space = run.state, run.space
         if "selection_pool" not in st:
-            st["selection_pool"] = self.finalists.pool(space, answer, self.answer_label,
-                                                       space.mapping(space.defaults))
+            st["selection_pool"] = run.finalists.pool(space, answer, self.answer_label,
+                                                      space.mapping(space.defaults))
             st["selection"] = []
         pool, sel = st["selection_pool"], st["selection"]
         st["phase"] = "select"
@@ -852,7 +852,7 @@ class FinalPhase:
         if st.get("final") is not None:       # (a resumed finished run has it already)
             return
         answer = run.space.mapping(run.space.clip(run.space.from_unit(algorithm.answer())))
-        if self.finalists.k > 0:
+        if run.finalists.k > 0:
             answer = self.select(run, answer)
         st["phase"] = "final"
         st["final"] = run.evaluate_fixed("final", answer, 2, f"re-evaluating the answer ({run.reeval_runs} runs)")
@@ -949,12 +949,11 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     handle = as_handle(executor) if executor is not None else make_executor(workers)
     run = _Run(task, space, seed=seed, handle=handle, rep=rep, state=state, log=log, store=store,
                reeval_runs=reeval_runs, time_limit=float(eval_timeout) if eval_timeout else None,
-               hlimit=heading_limit(task))
-    run.finalists = pool
+               hlimit=heading_limit(task), finalists=pool)
     own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
                                        f"{algo} on {task.name} (seed {seed}"),
-              FinalPhase(pool, answer_label=own_answer)]
+              FinalPhase(answer_label=own_answer)]
     interrupted = False
     broken = None
     try:

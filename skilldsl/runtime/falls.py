@@ -17,7 +17,7 @@ UP_TILT_DEG = 25.0
 # side; a falling robot is past this only once it has come down, not at the cycle it is detected).
 SIDE_DEG = 25.0
 _SIDE_COS = math.cos(math.radians(SIDE_DEG))
-SIDES = {1: "right", -1: "left", 0: None}
+SIDE_NAMES = {1: "right", -1: "left", 0: None}   # side_from_quat's values
 
 
 def torso_angles(R: np.ndarray) -> tuple[float, float, float]:
@@ -88,7 +88,7 @@ class FallDetector:
                 self.lying = True
                 front = nose_down if nose_down is not None else pitch >= 0
                 self.direction = "front" if front else "back"
-                self.side = SIDES[int(side)]
+                self.side = SIDE_NAMES[int(side)]
                 self.times.append(t)
                 return True, True, self.direction
             return False, False, None
@@ -98,7 +98,7 @@ class FallDetector:
         else:
             if nose_down is not None:
                 self.direction = "front" if nose_down else "back"    # it may have rolled over
-            self.side = SIDES[int(side)]
+            self.side = SIDE_NAMES[int(side)]
         return False, self.lying, self.direction
 
     def scan(self, t: np.ndarray, z: np.ndarray, pitch: np.ndarray, roll: np.ndarray,
@@ -123,7 +123,7 @@ class FallDetector:
                     break
                 self.lying = True
                 self.direction = "front" if bool(nose_down[j]) else "back"
-                self.side = SIDES[int(side[j])]
+                self.side = SIDE_NAMES[int(side[j])]
                 self.times.append(float(t[j]))
                 lying[j] = True
                 if first is None:
@@ -136,7 +136,7 @@ class FallDetector:
                 lying[i:j] = True
                 if j > i:
                     self.direction = "front" if bool(nose_down[j - 1]) else "back"
-                    self.side = SIDES[int(side[j - 1])]
+                    self.side = SIDE_NAMES[int(side[j - 1])]
                 if j >= n:
                     break
                 self.lying = False

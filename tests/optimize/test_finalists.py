@@ -29,19 +29,6 @@ class FallsPastTwelve(NoisyQuadratic):
         return Evaluation(ev.fitness, {**ev.info, "fell": bool(values["p0"] > 12.0)})
 
 
-class Interrupting(NoisyQuadratic):
-    def __init__(self, at, **kw):
-        super().__init__(**kw)
-        self.at, self.calls, self.fired = at, 0, False
-
-    def evaluate(self, values, seed):
-        self.calls += 1
-        if self.calls == self.at and not self.fired:
-            self.fired = True
-            raise KeyboardInterrupt
-        return super().evaluate(values, seed)
-
-
 def test_the_chosen_finalist_is_the_answer_and_is_re_evaluated_on_the_final_seeds(tmp_path):
     t = NoisyQuadratic()
     res = optimize(t, t.space(), out=tmp_path / "r", finalists=3, **KW)
@@ -105,7 +92,7 @@ def test_choose_prefers_standing_then_fewest_falls_then_the_mean():
 
 def test_ctrl_c_in_the_selection_then_resume_equals_uninterrupted(tmp_path):
     ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), finalists=3, **KW)
-    task = Interrupting(at=10 + 300 + 10 + 4)            # the 2nd finalist's 4th run
+    task = NoisyQuadratic(interrupt_at=10 + 300 + 10 + 4)            # the 2nd finalist's 4th run
     with pytest.raises(Interrupted):
         optimize(task, task.space(), out=tmp_path / "r", finalists=3, **KW)
     ck = json.loads((tmp_path / "r" / CHECKPOINT).read_text())

@@ -67,25 +67,10 @@ def test_budget_smaller_than_a_generation_is_refused():
         optimize(task, task.space(), budget=20, popsize=10, avg=3, workers=1)
 
 
-class InterruptOnce(NoisyQuadratic):
-    """Raises KeyboardInterrupt (as Ctrl-C would) at its `at`-th call, once."""
-
-    def __init__(self, at, **kw):
-        super().__init__(**kw)
-        self.at, self.calls, self.fired = at, 0, False
-
-    def evaluate(self, values, seed):
-        self.calls += 1
-        if self.calls == self.at and not self.fired:
-            self.fired = True
-            raise KeyboardInterrupt
-        return super().evaluate(values, seed)
-
-
 @pytest.mark.parametrize("algo", ["cma", "hc", "cem", "ga", "rwg"])
 def test_ctrl_c_then_resume_equals_uninterrupted(tmp_path, algo):
     ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo=algo, workers=1, **KW)
-    task = InterruptOnce(at=10 + 3 * 30 + 17)        # in the middle of generation 4
+    task = NoisyQuadratic(interrupt_at=10 + 3 * 30 + 17)        # in the middle of generation 4
     with pytest.raises(Interrupted) as ei:
         optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", **KW)
     part = ei.value.result
