@@ -24,7 +24,8 @@ class RunResult:
     roll_peak_deg: float = 0.0
     flight_fraction: float = 0.0      # fraction of cycles with no foot on the ground
     lateral_drift_m: float = 0.0      # largest |lateral| over the measured part
-    saturation_s: float = 0.0         # seconds with at least one servo at its torque limit
+    saturation_s: float = 0.0         # seconds with some servo at its torque limit, sampled at each control
+                                      # cycle's last physics step (undercounts: docs/results.md, "What limits")
     ball_displacement: np.ndarray | None = None   # ball (dx, dy) world, from its placement
     measured_seconds: float = 0.0     # simulated seconds from the measure_from entry on
     recovered: int = 0                # falls followed by a successful get-up
