@@ -3,7 +3,7 @@
     python docs/results/issue11/keep.py runs/progression-b5000 docs/results/issue11/b5000/progression
     python docs/results/issue11/keep.py runs/table3-b5000/score-A0 docs/results/issue11/b5000/score-A0
 
-The second form keeps a `skilldsl score` folder: its summary, stats, run record and pictures,
+The second form keeps a `skilldsl score` folder: its summary, stats, run record and times.png,
 and, instead of the bulky trials.jsonl, trials.csv (one line a trial: seed, time_s, outcome,
 falls, kicks), enough to pair its trials with another agent's by seed.
 
@@ -65,7 +65,7 @@ def keep_score(src: Path, dest: Path) -> list[Path]:
         raise SystemExit(f"{src}: not a finished score folder (summary.json and trials.jsonl)")
     dest.mkdir(parents=True, exist_ok=True)
     kept = []
-    for name in ("summary.json", "stats.json", "run.json", "times.png", "paths.png"):
+    for name in ("summary.json", "stats.json", "run.json", "times.png"):
         f = src / name
         if f.is_file() and not f.is_symlink() and f.stat().st_size <= LIMIT:
             tmp = dest / (name + ".part")

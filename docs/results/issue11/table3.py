@@ -6,13 +6,19 @@ as a table (table3.md, table3.json) and a bar chart with standard-error bars (ta
 
 Each agent is scored with `skilldsl score AGENT --runs N --seed S --out OUT/score-NAME` (resumed
 when its folder exists, so a rerun only adds what is missing); trial i has seed S + i for every
-agent. The files go into --out.
+agent. The files go into --out. The table pairs every agent's trials with the first agent's by
+seed (the difference's mean and standard error).
+
+--kept DIR reuses scores kept by keep.py (DIR/score-NAME: summary.json and trials.csv) instead
+of scoring again, where they are of the same agent files (the summary's agent_digest), runs and
+seed; a fresh checkout then scores only the agents not kept.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -23,6 +29,38 @@ from skilldsl.files import atomic_write
 PAPER = {"A0": (63.52, 1.05), "A5": (34.49, 0.89)}   # the paper's Table 3 (500 trials; A1-A4 "between")
 
 
+def _paired(x: dict, y: dict) -> dict | None:
+    """Mean and standard error of x - y over the seeds both have."""
+    seeds = sorted(set(x) & set(y))
+    if len(seeds) < 2:
+        return None
+    d = [x[k] - y[k] for k in seeds]
+    m = sum(d) / len(d)
+    se = math.sqrt(sum((v - m) ** 2 for v in d) / (len(d) - 1) / len(d))
+    return {"mean": m, "stderr": se, "n": len(d)}
+
+
+def _kept(folder: Path, agent: str, runs: int, seed: int):
+    """(summary, {seed: time}) of a kept score of this agent, runs and seed; None if there is none
+    or it is of something else."""
+    import csv
+    if not (folder / "summary.json").is_file() or not (folder / "trials.csv").is_file():
+        return None
+    from skilldsl.commands.score import agent_digest
+    from skilldsl.graph.load import load_agent
+    s = json.loads((folder / "summary.json").read_text())
+    opts = s.get("options", {})
+    if opts.get("runs") != runs or opts.get("seed") != seed:
+        print(f"{folder}: kept for --runs {opts.get('runs')} --seed {opts.get('seed')}: scoring again")
+        return None
+    if s.get("agent_digest") != agent_digest(load_agent(Path(agent))):
+        print(f"{folder}: kept for other agent files (agent_digest): scoring again")
+        return None
+    with open(folder / "trials.csv", newline="") as fh:
+        times = {int(r["seed"]): float(r["time_s"]) for r in csv.DictReader(fh)}
+    return s, times
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--agents", nargs="+", required=True)
@@ -31,31 +69,46 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     ap.add_argument("--note", default="")
+    ap.add_argument("--kept", default=None, metavar="DIR",
+                    help="folder of kept scores (DIR/score-NAME/summary.json + trials.csv) to reuse")
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
+    times = {}
     for agent in a.agents:
         name = Path(agent).stem
         folder = out / f"score-{name}"
         cmd = ["skilldsl", "score", agent, "--runs", str(a.runs), "--seed", str(a.seed),
                "--workers", str(a.workers), "--out", str(folder), "--quiet"]
-        run = [sys.executable, "-m", "skilldsl"] + cmd[1:]
-        if (folder / "summary.json").exists():
-            run.append("--resume")
-        subprocess.run(run, check=True)
-        s = json.loads((folder / "summary.json").read_text())
+        kept = _kept(Path(a.kept) / f"score-{name}", agent, a.runs, a.seed) if a.kept else None
+        if kept is not None:
+            s, times[name] = kept
+            print(f"{name}: kept score reused ({a.kept}/score-{name})")
+        else:
+            run = [sys.executable, "-m", "skilldsl"] + cmd[1:]
+            if (folder / "summary.json").exists():
+                run.append("--resume")
+            subprocess.run(run, check=True)
+            s = json.loads((folder / "summary.json").read_text())
+            times[name] = {int(t["seed"]): float(t["time_s"]) for t in map(json.loads, filter(
+                str.strip, (folder / "trials.jsonl").read_text().splitlines()))}
         rows.append({"agent": name, "file": agent, "mean_s": s["mean_s"], "stderr_s": s["stderr_s"],
                      "median_s": s["median_s"], "runs": s["runs"], "goals": s["goals"],
                      "not_scored": s["runs"] - s["goals"], "stuck": s.get("stuck", 0), "falls": s["falls"],
-                     "wall_s": s.get("wall_seconds"), "command": " ".join(cmd)})
-    lines = ["| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | command |",
-             "|---|---|---|---|---|---|---|"]
+                     "wall_s": s.get("wall_seconds"), "git_commit": s.get("git_commit"), "command": " ".join(cmd)})
+    first = rows[0]["agent"]
+    for r in rows[1:]:
+        r["paired_vs_first"] = _paired(times[r["agent"]], times[first])
+    lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | minus {first}, paired (se) s "
+             f"| command |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         p = PAPER.get(r["agent"])
         ps = f"{p[0]:.2f} ({p[1]:.2f})" if p else "between A0 and A5"
+        d = r.get("paired_vs_first")
+        ds = f"{d['mean']:+.1f} ({d['stderr']:.1f}) over {d['n']}" if d else "–"
         lines.append(f"| {r['agent']} | {ps} | {r['mean_s']:.1f} ({r['stderr_s']:.1f}) | {r['median_s']:.1f} | "
-                     f"{r['goals']}/{r['runs']} | {r['falls']} | `{r['command']}` |")
+                     f"{r['goals']}/{r['runs']} | {r['falls']} | {ds} | `{r['command']}` |")
     md = "\n".join(lines) + "\n" + (f"\n{a.note}\n" if a.note else "")
     atomic_write(out / "table3.md", md)
     atomic_write(out / "table3.json", json.dumps({"runs": a.runs, "seed": a.seed, "note": a.note, "rows": rows}, indent=1))
