@@ -126,7 +126,8 @@ def main(argv=None):
            label="the paper (500 trials each)", color="tab:gray")
     ax.set_xticks(x, names)
     ax.set_ylabel("time to score (s), mean ± standard error")
-    ax.set_title("Table 3: time to score, A0 to A5" + (f"\n{a.note}" if a.note else ""), fontsize=10)
+    import textwrap
+    ax.set_title("Table 3: time to score, A0 to A5" + ("\n" + textwrap.fill(a.note, 90) if a.note else ""), fontsize=9)
     ax.legend()
     fig.tight_layout()
     tmp = out / "table3.png.tmp.png"
