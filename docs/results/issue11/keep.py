@@ -25,8 +25,19 @@ import shutil
 import sys
 from pathlib import Path
 
+from skilldsl.files import atomic_write
+
 SKIP = {"evaluations.jsonl", "checkpoint.json"}
 LIMIT = 1_000_000
+
+
+def _copy(f: Path, to: Path) -> Path:
+    """Copy f to `to` through a temporary file beside it (a reader never sees half a file)."""
+    to.parent.mkdir(parents=True, exist_ok=True)
+    tmp = to.with_name(to.name + ".part")
+    shutil.copyfile(f, tmp)
+    tmp.replace(to)
+    return to
 
 
 def keep(src: Path, dest: Path) -> list[Path]:
@@ -49,12 +60,7 @@ def keep(src: Path, dest: Path) -> list[Path]:
         if f.stat().st_size > LIMIT:
             print(f"left out (over 1 MB): {f}", file=sys.stderr)
             continue
-        to = dest / rel
-        to.parent.mkdir(parents=True, exist_ok=True)
-        tmp = to.with_name(to.name + ".part")
-        shutil.copyfile(f, tmp)
-        tmp.replace(to)
-        kept.append(to)
+        kept.append(_copy(f, dest / rel))
     return kept
 
 
@@ -68,10 +74,7 @@ def keep_score(src: Path, dest: Path) -> list[Path]:
     for name in ("summary.json", "stats.json", "run.json", "times.png"):
         f = src / name
         if f.is_file() and not f.is_symlink() and f.stat().st_size <= LIMIT:
-            tmp = dest / (name + ".part")
-            shutil.copyfile(f, tmp)
-            tmp.replace(dest / name)
-            kept.append(dest / name)
+            kept.append(_copy(f, dest / name))
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["seed", "time_s", "outcome", "falls", "kicks"])
@@ -79,9 +82,7 @@ def keep_score(src: Path, dest: Path) -> list[Path]:
         if line.strip():
             t = json.loads(line)
             w.writerow([t["seed"], t["time_s"], t.get("outcome", ""), t.get("falls", ""), t.get("kicks", "")])
-    tmp = dest / "trials.csv.part"
-    tmp.write_text(buf.getvalue())
-    tmp.replace(dest / "trials.csv")
+    atomic_write(dest / "trials.csv", buf.getvalue())
     kept.append(dest / "trials.csv")
     return kept
 

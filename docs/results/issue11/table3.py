@@ -29,7 +29,7 @@ from skilldsl.files import atomic_write
 PAPER = {"A0": (63.52, 1.05), "A5": (34.49, 0.89)}   # the paper's Table 3 (500 trials; A1-A4 "between")
 
 
-def _paired(x: dict, y: dict) -> dict | None:
+def paired(x: dict, y: dict) -> dict | None:
     """Mean and standard error of x - y over the seeds both have."""
     seeds = sorted(set(x) & set(y))
     if len(seeds) < 2:
@@ -99,7 +99,7 @@ def main(argv=None):
                      "wall_s": s.get("wall_seconds"), "git_commit": s.get("git_commit"), "command": " ".join(cmd)})
     first = rows[0]["agent"]
     for r in rows[1:]:
-        r["paired_vs_first"] = _paired(times[r["agent"]], times[first])
+        r["paired_vs_first"] = paired(times[r["agent"]], times[first])
     lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | minus {first}, paired (se) s "
              f"| command |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
 
 from skilldsl.files import atomic_write
+from table3 import paired            # this folder's Table 3 script (run as a script, its folder is on sys.path)
 
 
 def _score(agent: Path, runs: int, seed: int, workers: int, out: Path) -> dict:
@@ -59,10 +59,8 @@ def main(argv=None):
                     comment=f"# A0 with the WalkFront_S optimised on its own (walk_front), from {a.iso}")
     res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / "score-A0iso"),
            "a1": _score(Path(a.a1), a.runs, a.seed, a.workers, out / "score-A1")}
-    seeds = sorted(set(res["iso"]["times"]) & set(res["a1"]["times"]))
-    d = [res["iso"]["times"][s] - res["a1"]["times"][s] for s in seeds]
-    mean = sum(d) / len(d)
-    se = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1) / len(d)) if len(d) > 1 else float("nan")
+    diff = paired(res["iso"]["times"], res["a1"]["times"]) or {"mean": float("nan"), "stderr": float("nan"), "n": 0}
+    mean, se = diff["mean"], diff["stderr"]
     rows = {}
     for k in ("iso", "a1"):
         s = res[k]["summary"]
@@ -70,10 +68,10 @@ def main(argv=None):
         rows[k]["command"] = res[k]["command"]
         print(f"{k:4s}: {s['mean_s']:.1f} ± {s['stderr_s']:.1f} s, median {s['median_s']:.1f}, "
               f"goals {s['goals']}/{s['runs']}, falls {s['falls']}")
-    print(f"A0iso - A1, paired over {len(d)} seeds: {mean:+.1f} ± {se:.1f} s "
+    print(f"A0iso - A1, paired over {diff['n']} seeds: {mean:+.1f} ± {se:.1f} s "
           f"({'A1' if mean > 0 else 'A0iso'} faster)")
     doc = {"iso_run": a.iso, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed, "agents": rows,
-           "paired_difference_s": {"mean": mean, "stderr": se, "n": len(d)}}
+           "paired_difference_s": diff}
     atomic_write(out / "thesis.json", json.dumps(doc, indent=1))
 
 

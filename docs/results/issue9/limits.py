@@ -35,7 +35,6 @@ import math
 import os
 import platform
 import subprocess
-import tempfile
 import time
 from pathlib import Path
 
@@ -43,6 +42,7 @@ import numpy as np
 
 import mujoco
 
+from skilldsl.files import atomic_write
 from skilldsl.lang.paramfile import read_many
 from skilldsl.optimize.harness import derive_seed
 from skilldsl.resources import library_path
@@ -329,23 +329,7 @@ def _lag(x, y) -> int:
 
 # -- outputs --------------------------------------------------------------------------------------
 
-def write_atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def figure(path: Path, figs: dict) -> None:
-    import io
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -366,10 +350,10 @@ def figure(path: Path, figs: dict) -> None:
     fig.suptitle("Commanded vs achieved joint angles (first held-out run, walk time "
                  f"{FIG_FROM_S:.2f}-{FIG_FROM_S + 0.64:.2f} s)", fontsize=11)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    tmp = path.with_name("." + path.name + ".part.png")
+    fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    os.replace(tmp, path)
 
 
 def fmt(v, p=3):
@@ -561,8 +545,8 @@ def main() -> None:
         res["walks"].append(wres)
     res["wall_seconds"] = time.perf_counter() - t0
     res["conclusion"] = Path(a.conclusion).read_text().strip() if a.conclusion else conclude(res)
-    write_atomic(out / "limits.json", (json.dumps(res, indent=1) + "\n").encode())
-    write_atomic(out / "limits.md", markdown(res).encode())
+    atomic_write(out / "limits.json", json.dumps(res, indent=1) + "\n")
+    atomic_write(out / "limits.md", markdown(res))
     figure(out / "limits.png", figs)
     print(markdown(res))
 
