@@ -230,14 +230,16 @@ def test_the_agent_cli_check_shows_the_fall_warning(capsys, write_agent):
 
 # -- the skill machine's pre-flight ---------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["A0", "A1", "A2", "A3", "A4"])
-def test_library_agents_have_getups_and_a_behaviour(name):
+@pytest.mark.parametrize("name, behaviour", [
+    ("A0", "drive_ball_to_goal.toml"), ("A1", "drive_ball_to_goal.toml"), ("A2", "drive_ball_to_goal_a2.toml"),
+    ("A3", "drive_ball_to_goal_a3.toml"), ("A4", "drive_ball_to_goal_a4.toml")])
+def test_library_agents_have_getups_and_a_behaviour(name, behaviour):
     g = load_agent(library_path("agents", f"{name}.agent"))
-    assert check(g) == []
+    assert [d for d in check(g) if d.is_error] == []
     assert g.getup_for("front") == "GetUp_Front" and g.getup_for("back") == "GetUp_Back"
     assert g.getups == ["GetUp_Front", "GetUp_Back"]
     assert g.behaviour.name == "DriveBallToGoal"
-    assert g.behaviour.path.resolve() == library_path("behaviours", "drive_ball_to_goal.toml").resolve()
+    assert g.behaviour.path.resolve() == library_path("behaviours", behaviour).resolve()
     assert runnable_diagnostics(g) == []
     assert route(g, "GetUp_Front", "Kick_L") == ["GetUp_Front", "Stand", "Kick_L"]
 

@@ -67,12 +67,14 @@ def test_route_table_matches_next_skill(a2):
 
 
 def signature(agent):
+    """The graph of an agent (its behaviour's file name aside: decouple leaves the behaviour line
+    alone, and the library's A2 and A4 read behaviour files that give the new skill its role)."""
     return (agent.initial,
             {n: (node.template, node.own_params, node.loop) for n, node in agent.nodes.items()},
             {k: e.anytime for k, e in agent.edges.items()},
             sorted((r.kind, r.skill.text, tuple(x.text for x in r.allowed)) for r in agent.rules),
             {d: r.skill for d, r in agent.fall_rules.items()},
-            (agent.behaviour.name, agent.behaviour.path.resolve()) if agent.behaviour else None)
+            agent.behaviour.name if agent.behaviour else None)
 
 
 def test_decouple_of_a1_gives_a2(tmp_path):
