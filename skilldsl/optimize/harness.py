@@ -92,24 +92,61 @@ class EvaluationTimeout(BaseException):
     task's own `except Exception` cannot swallow it)."""
 
 
-def _on_alarm(signum, frame):
-    raise EvaluationTimeout
+class _RunClock:
+    """The wall time an evaluation has had to run: time.perf_counter, less the stretches in which
+    its process was stopped (Ctrl-Z, SIGSTOP, a suspended batch job), so that a run paused for a
+    while does not find every evaluation it was in the middle of past the limit.
+
+    It advances in ticks (`advance()`, called by the SIGALRM timer every `tick` seconds and once
+    when the evaluation returns). A tick that comes much later than asked for means the process
+    was stopped, or its main thread sat in one long C call (a rollout): a stopped process used no
+    CPU in the gap, a busy one as much as the gap, so the gap counts only up to the CPU time used
+    in it (time.process_time: all threads), plus one tick. `tick=None`: plain wall time (where no
+    timer can be set, there are no regular ticks to compare with)."""
+
+    def __init__(self, limit: float | None, tick: float | None = None):
+        self.limit, self.tick = limit, tick
+        self.used = 0.0
+        self.last = time.perf_counter()
+        self.cpu = time.process_time()
+
+    def advance(self) -> float:
+        now, cpu = time.perf_counter(), time.process_time()
+        gap = now - self.last
+        if self.tick and gap > 2 * self.tick + 0.5:
+            gap = min(gap, self.tick + max(0.0, cpu - self.cpu))
+        self.used += gap
+        self.last, self.cpu = now, cpu
+        return self.used
+
+    def over(self) -> bool:
+        """Past the limit, counting up to now."""
+        return bool(self.limit) and self.advance() > self.limit
 
 
 @contextmanager
 def _wall_limit(seconds):
-    """Interrupt the body after `seconds` of wall time (SIGALRM), where that is possible: on the
-    main thread of a process (the serial executor, process-pool workers). Elsewhere (threads,
-    Dask worker threads) the limit is checked when the evaluation returns."""
+    """Interrupt the body once it has run `seconds` of wall time (a _RunClock: time stopped does
+    not count), where that is possible: on the main thread of a process (the serial executor,
+    process-pool workers), by a SIGALRM timer ticking every few seconds. Elsewhere (threads, Dask
+    worker threads) the limit is checked when the evaluation returns. Yields the clock."""
     usable = (seconds and hasattr(signal, "setitimer")
               and threading.current_thread() is threading.main_thread())
     if not usable:
-        yield
+        yield _RunClock(seconds)
         return
-    old = signal.signal(signal.SIGALRM, _on_alarm)
-    signal.setitimer(signal.ITIMER_REAL, float(seconds))
+    tick = min(2.0, float(seconds) / 8)
+    clock = _RunClock(float(seconds), tick)
+
+    def on_tick(signum, frame):
+        if clock.advance() >= clock.limit:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            raise EvaluationTimeout
+
+    old = signal.signal(signal.SIGALRM, on_tick)
+    signal.setitimer(signal.ITIMER_REAL, tick, tick)
     try:
-        yield
+        yield clock
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
@@ -187,10 +224,10 @@ def _evaluate_one(task, values, seed, time_limit):
     info = {}
     timed_out = False
     try:
-        with _wall_limit(time_limit):
+        with _wall_limit(time_limit) as clock:
             ev = task.evaluate(values, seed)
         f, info, err = _score(task, ev)
-        if time_limit and time.perf_counter() - t0 > time_limit:
+        if clock.over():
             timed_out, err = True, None
     except EvaluationTimeout:
         timed_out = True

@@ -207,6 +207,58 @@ def test_an_evaluation_past_the_wall_time_limit_is_a_penalty_and_the_run_goes_on
     assert res.summary["evaluations"] == 60
 
 
+_STOPPED_CHILD = """
+import json, sys, time
+from skilldsl.optimize.harness import run_jobs
+from skilldsl.tasks.quadratic import NoisyQuadratic
+
+class Busy(NoisyQuadratic):
+    def evaluate(self, values, seed):
+        print("started", flush=True)
+        t = time.perf_counter()
+        while time.perf_counter() - t < float(sys.argv[1]):   # wall time, stops included
+            time.sleep(0.01)
+        return super().evaluate(values, seed)
+
+t = Busy()
+print(json.dumps(run_jobs(t, [({f"p{i}": 0.0 for i in range(t.n)}, 1)], time_limit=1.0)), flush=True)
+"""
+
+
+def _run_stopped(tmp_path, wall_s: float, stop_s: float) -> dict:
+    """Run one evaluation of `wall_s` seconds of wall time in a child process whose limit is
+    1 s, stopped with SIGSTOP for `stop_s` seconds in the middle (as Ctrl-Z does)."""
+    import signal
+    import subprocess
+    import sys
+    script = tmp_path / "child.py"
+    script.write_text(_STOPPED_CHILD)
+    child = subprocess.Popen([sys.executable, str(script), str(wall_s)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "started"
+        time.sleep(0.2)
+        child.send_signal(signal.SIGSTOP)
+        time.sleep(stop_s)
+        child.send_signal(signal.SIGCONT)
+        out, _ = child.communicate(timeout=60)
+    finally:
+        child.kill()
+    return json.loads(out)[0]
+
+
+def test_time_the_process_spent_stopped_does_not_count_against_the_limit(tmp_path):
+    """Ctrl-Z for longer than the limit, then fg: the evaluation in flight is not a penalty."""
+    r = _run_stopped(tmp_path, wall_s=2.5, stop_s=2.0)   # 0.5 s running, 2 s stopped
+    assert r["error"] is None and not r.get("timeout")
+    assert r["fitness"] != NoisyQuadratic.penalty
+
+
+def test_an_evaluation_that_runs_past_the_limit_around_a_stop_is_still_stopped(tmp_path):
+    r = _run_stopped(tmp_path, wall_s=60.0, stop_s=2.0)   # would run for a minute
+    assert r.get("timeout") and "wall-time limit" in r["error"]
+    assert r["wall"] < 10
+
+
 class Slow(NoisyQuadratic):
     def evaluate(self, values, seed):
         if seed % 4 == 0:
