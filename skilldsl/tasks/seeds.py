@@ -20,7 +20,9 @@ from ..runtime import run_many, run_plan
 from .skills import Kick
 
 LOCO_SECONDS = 15.0
+STOP_SECONDS = 3.0        # of Stand after a walk, turn or side step: the behaviour stops every one
 STAND_SECONDS = 30.0
+LEAD_IN = 0.5
 
 
 @dataclass
@@ -51,14 +53,29 @@ def check_stand(sim, skills, seeds):
 
 
 def _loco(sim, skills, name, seeds):
-    return run_many(sim, skills, [("Stand", 0.5), (name, LOCO_SECONDS)], seeds, recover=False)
+    """Stand, the skill for LOCO_SECONDS, then Stand again for STOP_SECONDS: the figures are
+    measured over the skill's entry alone; a fall after it is a fall on stopping."""
+    return run_many(sim, skills, [("Stand", LEAD_IN), (name, LOCO_SECONDS), ("Stand", STOP_SECONDS)], seeds,
+                    recover=False, measure_from=1, measure_to=1)
 
 
 def _common(rs):
-    ok = [r for r in rs if not r.fell]
-    return ok, {"runs": len(rs), "no_fall": len(ok), "fall_times": [r.falls[0] for r in rs if r.falls],
+    """(runs that did not fall in the skill, figures). `stopped`: runs that then stood
+    STOP_SECONDS without a fall (the skill machine stops a skill into Stand every time)."""
+    t_stop = LEAD_IN + LOCO_SECONDS
+    ok = [r for r in rs if not r.falls or r.falls[0] >= t_stop]
+    return ok, {"runs": len(rs), "no_fall": len(ok), "fall_times": [r.falls[0] for r in rs if r.falls and r.falls[0] < t_stop],
+                "stopped": sum(not r.falls for r in rs),
+                "stop_fall_after_s": [_r(r.falls[0] - t_stop, 2) for r in rs if r.falls and r.falls[0] >= t_stop],
                 "pitch_mean_deg": _r(np.mean([r.pitch_mean_deg for r in rs]), 1),
                 "flight_fraction": _r(np.mean([r.flight_fraction for r in rs]), 3)}
+
+
+def _stops(fig, runs) -> bool:
+    return fig["stopped"] >= math.ceil(0.9 * runs)
+
+
+_STOP = f", then {STOP_SECONDS:g} s of Stand without a fall in 9 of 10"
 
 
 def check_walk(sim, skills, name, seeds, sign):
@@ -73,7 +90,8 @@ def check_walk(sim, skills, name, seeds, sign):
                 "lateral_m_mean_abs": _r(np.mean([abs(r.lateral_m) for r in ok]) if ok else 0, 2), "turn_deg_mean_abs": _r(np.mean([abs(r.turn_deg) for r in ok]) if ok else 0, 1)})
     dirw = "forward" if sign > 0 else "backward"
     passed = len(ok) >= math.ceil(0.9 * runs) and (speeds and np.mean(speeds) >= 0.2) and straight >= math.ceil(0.9 * runs)
-    return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m in 9 of 10", bool(passed), fig)
+    return Check(name, f"15 s, no fall in 9 of 10, {dirw} >= 0.2 m/s, lateral drift < 1 m in 9 of 10" + _STOP,
+                 bool(passed and _stops(fig, runs)), fig)
 
 
 def check_side(sim, skills, name, seeds, sign):
@@ -85,7 +103,7 @@ def check_side(sim, skills, name, seeds, sign):
                 "forward_m_mean": _r(np.mean([r.forward_m for r in ok]) if ok else 0, 2),
                 "turn_deg_mean": _r(np.mean([r.turn_deg for r in ok]) if ok else 0, 1)})
     passed = len(ok) >= math.ceil(0.9 * runs) and speeds and np.mean(speeds) >= 0.05
-    return Check(name, "15 s, >= 0.05 m/s sideways, no fall in 9 of 10", bool(passed), fig)
+    return Check(name, "15 s, >= 0.05 m/s sideways, no fall in 9 of 10" + _STOP, bool(passed and _stops(fig, runs)), fig)
 
 
 def check_turn(sim, skills, name, seeds, sign):
@@ -96,7 +114,7 @@ def check_turn(sim, skills, name, seeds, sign):
     fig.update({"turn_dps_mean": _r(np.mean(rates) if rates else 0, 1), "turn_dps_min": _r(min(rates, default=0), 1),
                 "displacement_m_mean": _r(np.mean([math.hypot(r.forward_m, r.lateral_m) for r in ok]) if ok else 0, 2)})
     passed = len(ok) >= math.ceil(0.9 * runs) and rates and np.mean(rates) >= 20
-    return Check(name, "15 s, >= 20 deg/s, no fall in 9 of 10", bool(passed), fig)
+    return Check(name, "15 s, >= 20 deg/s, no fall in 9 of 10" + _STOP, bool(passed and _stops(fig, runs)), fig)
 
 
 def check_kick(sim, skills, name, seeds):
