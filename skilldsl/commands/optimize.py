@@ -13,7 +13,8 @@ from .report import fail, use_color
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
 REEVAL_RUNS = 10             # = skilldsl.optimize.harness.REEVAL_RUNS (likewise)
-TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_side | "
+TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_back_stop "
+              "(3 s back, then it must stop) | walk_side | "
               "turn (deg/s) | kick (ball metres) | time_to_score (with an .agent file: the skill node "
               "optimised inside the agent, fitness minus the seconds to score)")
 
@@ -131,7 +132,7 @@ def _load_task(args):
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
     if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back")):
-        return None, fail("--fall-cost applies to the walk_front and walk_back tasks only (walk_side and turn "
+        return None, fail("--fall-cost applies to the walk_front and walk_back tasks only (walk_back_stop, walk_side and turn "
                           "have their own fall cost; time_to_score pays falls in time)")
     if is_agent or args.task == "time_to_score":
         if not is_agent:

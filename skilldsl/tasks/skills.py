@@ -1,4 +1,4 @@
-"""Tasks that run skills on the simulated robot: walk_front, walk_back, walk_side, turn, kick.
+"""Tasks that run skills on the simulated robot: walk_front, walk_back, walk_back_stop, walk_side, turn, kick.
 
     task, diags = make_task("walk_front", "library/skills/walk.skill", "WalkFront_S")
     space = task.space()                       # the skill's parameters (defaults = the seed)
@@ -241,6 +241,25 @@ class WalkBack(WalkFront):
         return -res.forward_m
 
 
+class WalkBackStop(WalkBack):
+    """Metres backwards in 3 s of the back walk from Stand; then the walk must stop, as the
+    behaviour uses it (back walks of one to six passes, then Stand): 2 s of Stand and 2 s of
+    WalkFront_S follow. A fall anywhere costs FALL_COST metres. (The hand seed, 0.49 m/s on
+    `walk_back`, falls backwards in the Stand after it in every run: docs/skills.md.)"""
+
+    name = "walk_back_stop"
+    seconds = 3.0
+    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
+    support = SUPPORT_FILES + ("walk.skill",)
+    FALL_COST = 3.0              # m: more than a back walk gains in 3 s
+
+    def score(self, res):
+        return self.distance(res) - self.FALL_COST if res.fell else self.distance(res)
+
+    def describe(self):
+        return SkillTask.describe(self)
+
+
 class WalkSide(WalkFront):
     """Metres sideways in 5 s of side-walking from Stand, towards the skill's side (…_L: left,
     …_R: right); then the side walk must stop, as the behaviour uses it (short bursts, then
@@ -315,7 +334,8 @@ class Kick(SkillTask):
         return float(res.ball_displacement[0])
 
 
-TASKS: dict[str, type[SkillTask]] = {"walk_front": WalkFront, "walk_back": WalkBack, "walk_side": WalkSide,
+TASKS: dict[str, type[SkillTask]] = {"walk_front": WalkFront, "walk_back": WalkBack,
+                                     "walk_back_stop": WalkBackStop, "walk_side": WalkSide,
                                      "turn": Turn, "kick": Kick}
 
 
@@ -328,4 +348,4 @@ def make_task(name: str, skill_file, skill: str, **kw):
     return TASKS[name].load(skill_file, skill, **kw)
 
 
-__all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkSide", "Turn", "Kick", "TASKS", "make_task"]
+__all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkBackStop", "WalkSide", "Turn", "Kick", "TASKS", "make_task"]

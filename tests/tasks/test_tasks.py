@@ -86,6 +86,20 @@ def test_the_turn_task_stops_the_turn_and_measures_only_the_turn():
     assert ev.info["measured_seconds"] == pytest.approx(3.0)
 
 
+def test_the_back_walk_that_must_stop_charges_the_hand_seeds_fall_in_the_stand():
+    """The hand-seed WalkBack_S walks back but falls in the Stand after it (docs/skills.md):
+    walk_back_stop scores that run below zero, where walk_back over the same 3 s does not."""
+    t, _ = make_task("walk_back_stop", SK("walk.skill"), "WalkBack_S")
+    assert t.plan() == [("Stand", 0.5), ("WalkBack_S", 3.0), ("Stand", 2.0), ("WalkFront_S", 2.0)]
+    ev = t.evaluate(t.space().defaults, 0)
+    assert ev.info["fell"] and ev.info["measured_seconds"] == pytest.approx(3.0)
+    moved = -ev.info["forward_m"]
+    assert moved > 0.5 and ev.fitness == pytest.approx(moved - t.FALL_COST)
+    plain, _ = make_task("walk_back", SK("walk.skill"), "WalkBack_S", seconds=3.0)
+    walk_only = plain.evaluate(plain.space().defaults, 0)
+    assert not walk_only.info["fell"] and walk_only.fitness > 0.5
+
+
 @pytest.mark.slow
 def test_walk_front_seed_walks_forward_and_reports_gait():
     t, _ = make_task("walk_front", SK("walk.skill"), "WalkFront_S")
@@ -110,7 +124,7 @@ def test_a_fall_costs_time_in_walk_front():
 
 
 def test_registry():
-    assert set(TASKS) == {"walk_front", "walk_back", "walk_side", "turn", "kick"}
+    assert set(TASKS) == {"walk_front", "walk_back", "walk_back_stop", "walk_side", "turn", "kick"}
     assert all(np.isfinite(c.penalty) for c in TASKS.values())
 
 
