@@ -166,15 +166,15 @@ def test_library_agents_check_clean(name):
     assert lint_agent(library_path("agents", f"{name}.agent")) == []
 
 
-@pytest.mark.parametrize("name", ["A3", "A4"])
+@pytest.mark.parametrize("name", ["A3", "A4", "A5"])
 def test_the_measured_walk_backs_only_warning_is_the_ankle_jump_from_a_turn(name):
     """A3's WalkBack_S (optimised under time-to-score) starts with the left ankle at 73 deg: from
-    the last pose of a turn (or of A4's WalkBack_F) that is a jump of more than 60 deg, and the
+    the last pose of a turn (or of WalkBack_F, in A4 and A5) that is a jump of more than 60 deg, and the
     check says so (docs/agents.md, 'The library agents'). Nothing else is flagged."""
     from skilldsl.resources import library_path
     ds = lint_agent(library_path("agents", f"{name}.agent"))
     edges = sorted(d.message.split(":")[0] for d in ds)
-    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"] + (["WalkBack_F -> WalkBack_S"] if name == "A4" else [])
+    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"] + (["WalkBack_F -> WalkBack_S"] if name != "A3" else [])
     assert all(d.code == "G140" and not d.is_error and "joint llj5" in d.message for d in ds)
 
 
