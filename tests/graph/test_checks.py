@@ -160,21 +160,17 @@ def test_syntax_errors_on_several_lines_are_all_reported(write_agent):
     assert [d.span.line for d in ds] == [4, 7]
 
 
-@pytest.mark.parametrize("name", ["A0", "A1", "A2"])
-def test_library_agents_check_clean(name):
-    from skilldsl.resources import library_path
-    assert lint_agent(library_path("agents", f"{name}.agent")) == []
-
-
-@pytest.mark.parametrize("name", ["A3", "A4", "A5"])
-def test_the_measured_walk_backs_only_warning_is_the_ankle_jump_from_a_turn(name):
-    """A3's WalkBack_S (optimised under time-to-score) starts with the left ankle at 73 deg: from
-    the last pose of a turn (or of WalkBack_F, in A4 and A5) that is a jump of more than 60 deg, and the
-    check says so (docs/agents.md, 'The library agents'). Nothing else is flagged."""
+@pytest.mark.parametrize("name", ["A0", "A1", "A2", "A3", "A4", "A5"])
+def test_the_library_agents_only_warning_is_the_back_walks_ankle_jump(name):
+    """WalkBack_S starts with the left ankle near 74 deg (the seed that stops, and A3's own
+    values): from the last pose of a turn (or of WalkBack_F, in A4 and A5) that is a jump of more
+    than 60 deg, and the check says so (docs/agents.md, 'The library agents'). Nothing else is
+    flagged, and nothing is an error."""
     from skilldsl.resources import library_path
     ds = lint_agent(library_path("agents", f"{name}.agent"))
     edges = sorted(d.message.split(":")[0] for d in ds)
-    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"] + (["WalkBack_F -> WalkBack_S"] if name != "A3" else [])
+    fast = ["WalkBack_F -> WalkBack_S"] if name in ("A4", "A5") else []
+    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"] + fast
     assert all(d.code == "G140" and not d.is_error and "joint llj5" in d.message for d in ds)
 
 

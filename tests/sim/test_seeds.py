@@ -7,7 +7,7 @@ from skilldsl.tasks.seeds import run_checks
 
 # measured failures (docs/skills.md): strict, so that a fix shows up as XPASS
 CANNOT_STOP = pytest.mark.xfail(strict=True, reason="falls in the Stand after it (docs/skills.md)")
-SKILLS = ["Stand", "WalkFront_S", pytest.param("WalkBack_S", marks=CANNOT_STOP),
+SKILLS = ["Stand", "WalkFront_S", "WalkBack_S",
           pytest.param("Side_L", marks=CANNOT_STOP), pytest.param("Side_R", marks=CANNOT_STOP),
           "Turn_L", "Turn_R", "Kick_L", "Kick_R", "GetUp_Front", "GetUp_Back"]
 

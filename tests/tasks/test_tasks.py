@@ -86,18 +86,27 @@ def test_the_turn_task_stops_the_turn_and_measures_only_the_turn():
     assert ev.info["measured_seconds"] == pytest.approx(3.0)
 
 
+# the hand seed of WalkBack_S before it was re-seeded on walk_back_stop (docs/skills.md)
+HAND_WALK_BACK = {"b_lhip1": 8.1, "b_lknee1": -72, "b_lankle1": 70.5, "b_rhip1": 23.3, "b_rknee1": -44.2,
+                  "b_rankle1": 24.4, "b_lhip2": 10.4, "b_lknee2": -40.9, "b_lankle2": 40.4, "b_rhip2": 16.3,
+                  "b_rknee2": -50.2, "b_rankle2": 7.3}
+
+
 def test_the_back_walk_that_must_stop_charges_the_hand_seeds_fall_in_the_stand():
-    """The hand-seed WalkBack_S walks back but falls in the Stand after it (docs/skills.md):
-    walk_back_stop scores that run below zero, where walk_back over the same 3 s does not."""
+    """The hand-seed WalkBack_S walks back but falls in the Stand after it: walk_back_stop scores
+    that run below zero, where walk_back over the same 3 s does not. The library's seed stops."""
     t, _ = make_task("walk_back_stop", SK("walk.skill"), "WalkBack_S")
     assert t.plan() == [("Stand", 0.5), ("WalkBack_S", 3.0), ("Stand", 2.0), ("WalkFront_S", 2.0)]
-    ev = t.evaluate(t.space().defaults, 0)
+    sp = t.space()
+    ev = t.evaluate(sp.mapping(sp.vector(HAND_WALK_BACK)), 0)
     assert ev.info["fell"] and ev.info["measured_seconds"] == pytest.approx(3.0)
     moved = -ev.info["forward_m"]
     assert moved > 0.5 and ev.fitness == pytest.approx(moved - t.FALL_COST)
     plain, _ = make_task("walk_back", SK("walk.skill"), "WalkBack_S", seconds=3.0)
-    walk_only = plain.evaluate(plain.space().defaults, 0)
+    walk_only = plain.evaluate(plain.space().mapping(plain.space().vector(HAND_WALK_BACK)), 0)
     assert not walk_only.info["fell"] and walk_only.fitness > 0.5
+    seed = t.evaluate(sp.defaults, 0)
+    assert not seed.info["fell"] and seed.fitness > 0.5
 
 
 @pytest.mark.slow
