@@ -241,65 +241,68 @@ class WalkBack(WalkFront):
         return -res.forward_m
 
 
-class WalkBackStop(WalkBack):
+class _Stops:
+    """The measured entry is followed by the stop the behaviour makes after it (short bursts,
+    then Stand, then a walk: docs/behaviours.md): 2 s of Stand and 2 s of WalkFront_S. A fall
+    anywhere costs FALL_COST in the task's unit; a subclass says what it gains (`gain`)."""
+
+    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
+    support = SUPPORT_FILES + ("walk.skill",)
+    FALL_COST = 0.0
+
+    def gain(self, res) -> float:
+        raise NotImplementedError
+
+    def score(self, res):
+        g = self.gain(res)
+        return g - self.FALL_COST if res.fell else g
+
+    def towards_side(self, value: float) -> float:
+        """`value` (left / counter-clockwise positive) towards the skill's side: …_R is right."""
+        right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
+        return -value if right else value
+
+
+class WalkBackStop(_Stops, WalkBack):
     """Metres backwards in 3 s of the back walk from Stand; then the walk must stop, as the
-    behaviour uses it (back walks of one to six passes, then Stand): 2 s of Stand and 2 s of
-    WalkFront_S follow. A fall anywhere costs FALL_COST metres. (The hand seed, 0.49 m/s on
-    `walk_back`, falls backwards in the Stand after it in every run: docs/skills.md.)"""
+    behaviour uses it (back walks of one to six passes, then Stand). (The hand seed, 0.49 m/s
+    on `walk_back`, fell backwards in the Stand after it in every run: docs/skills.md.)"""
 
     name = "walk_back_stop"
     seconds = 3.0
-    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
-    support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 3.0              # m: more than a back walk gains in 3 s
 
-    def score(self, res):
-        return self.distance(res) - self.FALL_COST if res.fell else self.distance(res)
-
-    def describe(self):
-        return SkillTask.describe(self)
+    def gain(self, res):
+        return self.distance(res)
 
 
-class WalkSide(WalkFront):
+class WalkSide(_Stops, WalkFront):
     """Metres sideways in 5 s of side-walking from Stand, towards the skill's side (…_L: left,
-    …_R: right); then the side walk must stop, as the behaviour uses it (short bursts, then
-    Stand, then a walk): 2 s of Stand and 2 s of WalkFront_S follow. A fall anywhere costs
-    FALL_COST metres. (Scored over 15 s alone, the optimised side walk of 0.394 m/s made A0's
-    robot fall in the Stand after it: docs/results.md, issue 9.)"""
+    …_R: right); then the side walk must stop. (Scored over 15 s alone, the optimised side walk
+    of 0.394 m/s made A0's robot fall in the Stand after it: docs/results.md, issue 9.)"""
 
     name = "walk_side"
     seconds = 5.0
-    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
-    support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 3.0              # m: more than a side walk gains in 5 s
 
-    def score(self, res):
-        right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
-        m = -res.lateral_m if right else res.lateral_m
-        return m - self.FALL_COST if res.fell else m
+    def gain(self, res):
+        return self.towards_side(res.lateral_m)
 
 
-class Turn(SkillTask):
+class Turn(_Stops, SkillTask):
     """Degrees per second about the vertical over a 3 s turn from Stand, towards the skill's
-    side (…_R: clockwise); then the turn must stop: 2 s of Stand and 2 s of WalkFront_S follow,
-    as the behaviour uses a turn (short bursts, then Stand, then a walk: docs/behaviours.md).
-    A fall anywhere costs FALL_COST deg/s. (Scored over 10 s alone, CMA-ES found a 282 deg/s
-    hop that falls in 29 of 30 runs when stopped after 2 s: docs/results.md, issue 9.)"""
+    side (…_R: clockwise); then the turn must stop. (Scored over 10 s alone, CMA-ES found a
+    282 deg/s hop that falls in 29 of 30 runs when stopped after 2 s: docs/results.md, issue 9.)"""
 
     name = "turn"
     unit = "deg/s"
     seconds = 3.0
     penalty = -50.0
     heading_limit_deg = None     # turning is the point
-    after = (("Stand", 2.0), ("WalkFront_S", 2.0))
-    support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 300.0            # more than any turn gains: a turn that falls when it stops is no turn
 
-    def score(self, res):
-        right = self.opts.get("direction", "right" if self.skill.endswith("_R") else "left") == "right"
-        rate = res.turn_deg / res.measured_seconds if res.measured_seconds > 0 else 0.0
-        rate = -rate if right else rate
-        return rate - self.FALL_COST if res.fell else rate
+    def gain(self, res):
+        return self.towards_side(res.turn_deg / res.measured_seconds if res.measured_seconds > 0 else 0.0)
 
 
 class Kick(SkillTask):
