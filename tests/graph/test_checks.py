@@ -163,14 +163,13 @@ def test_syntax_errors_on_several_lines_are_all_reported(write_agent):
 @pytest.mark.parametrize("name", ["A0", "A1", "A2", "A3", "A4", "A5"])
 def test_the_library_agents_only_warning_is_the_back_walks_ankle_jump(name):
     """WalkBack_S starts with the left ankle near 74 deg (the seed that stops, and A3's own
-    values): from the last pose of a turn (or of WalkBack_F, in A4 and A5) that is a jump of more
-    than 60 deg, and the check says so (docs/agents.md, 'The library agents'). Nothing else is
-    flagged, and nothing is an error."""
+    values): from the last pose of a turn that is a jump of more than 60 deg, and the check says
+    so (docs/agents.md, 'The library agents'). Nothing else is flagged (A4's WalkBack_F of the v2
+    progression ends within 60 deg of it), and nothing is an error."""
     from skilldsl.resources import library_path
     ds = lint_agent(library_path("agents", f"{name}.agent"))
     edges = sorted(d.message.split(":")[0] for d in ds)
-    fast = ["WalkBack_F -> WalkBack_S"] if name in ("A4", "A5") else []
-    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"] + fast
+    assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S"]
     assert all(d.code == "G140" and not d.is_error and "joint llj5" in d.message for d in ds)
 
 

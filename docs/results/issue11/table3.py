@@ -12,6 +12,11 @@ seed (the difference's mean and standard error).
 --kept DIR reuses scores kept by keep.py (DIR/score-NAME: summary.json and trials.csv) instead
 of scoring again, where they are of the same agent files (the summary's agent_digest), runs and
 seed; a fresh checkout then scores only the agents not kept.
+
+--reuse NAME=DIR takes the kept score in DIR for agent NAME (the stem of one of --agents) even
+where its agent files have changed since (the same runs and seed are still required). The table
+says so in that row: use it only where the change cannot reach the agent's play, and say why
+(the v2 progression: walk.skill's WalkBack_S was re-seeded, which A0-A2 never play).
 """
 
 from __future__ import annotations
@@ -40,9 +45,10 @@ def paired(x: dict, y: dict) -> dict | None:
     return {"mean": m, "stderr": se, "n": len(d)}
 
 
-def _kept(folder: Path, agent: str, runs: int, seed: int):
+def _kept(folder: Path, agent: str, runs: int, seed: int, any_digest: bool = False):
     """(summary, {seed: time}) of a kept score of this agent, runs and seed; None if there is none
-    or it is of something else."""
+    or it is of something else (with any_digest, of other agent files is accepted and marked in
+    the summary as "digest_differs")."""
     import csv
     if not (folder / "summary.json").is_file() or not (folder / "trials.csv").is_file():
         return None
@@ -54,8 +60,10 @@ def _kept(folder: Path, agent: str, runs: int, seed: int):
         print(f"{folder}: kept for --runs {opts.get('runs')} --seed {opts.get('seed')}: scoring again")
         return None
     if s.get("agent_digest") != agent_digest(load_agent(Path(agent))):
-        print(f"{folder}: kept for other agent files (agent_digest): scoring again")
-        return None
+        if not any_digest:
+            print(f"{folder}: kept for other agent files (agent_digest): scoring again")
+            return None
+        s["digest_differs"] = True
     with open(folder / "trials.csv", newline="") as fh:
         times = {int(r["seed"]): float(r["time_s"]) for r in csv.DictReader(fh)}
     return s, times
@@ -71,7 +79,15 @@ def main(argv=None):
     ap.add_argument("--note", default="")
     ap.add_argument("--kept", default=None, metavar="DIR",
                     help="folder of kept scores (DIR/score-NAME/summary.json + trials.csv) to reuse")
+    ap.add_argument("--reuse", action="append", default=[], metavar="NAME=DIR",
+                    help="the kept score in DIR for agent NAME, even of since-changed agent files")
     a = ap.parse_args(argv)
+    reuse = {}
+    for r in a.reuse:
+        name, sep, d = r.partition("=")
+        if not sep or not d:
+            ap.error(f"--reuse {r!r}: expected NAME=DIR")
+        reuse[name] = Path(d)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -81,10 +97,17 @@ def main(argv=None):
         folder = out / f"score-{name}"
         cmd = ["skilldsl", "score", agent, "--runs", str(a.runs), "--seed", str(a.seed),
                "--workers", str(a.workers), "--out", str(folder), "--quiet"]
-        kept = _kept(Path(a.kept) / f"score-{name}", agent, a.runs, a.seed) if a.kept else None
+        if name in reuse:
+            kept = _kept(reuse[name], agent, a.runs, a.seed, any_digest=True)
+            if kept is None:
+                sys.exit(f"--reuse {name}={reuse[name]}: no kept score of --runs {a.runs} --seed {a.seed} there")
+            src = str(reuse[name])
+        else:
+            kept = _kept(Path(a.kept) / f"score-{name}", agent, a.runs, a.seed) if a.kept else None
+            src = f"{a.kept}/score-{name}"
         if kept is not None:
             s, times[name] = kept
-            print(f"{name}: kept score reused ({a.kept}/score-{name})")
+            print(f"{name}: kept score reused ({src})" + (" of earlier agent files" if s.get("digest_differs") else ""))
         else:
             run = [sys.executable, "-m", "skilldsl"] + cmd[1:]
             if (folder / "summary.json").exists():
@@ -97,6 +120,9 @@ def main(argv=None):
                      "median_s": s["median_s"], "runs": s["runs"], "goals": s["goals"],
                      "not_scored": s["runs"] - s["goals"], "stuck": s.get("stuck", 0), "falls": s["falls"],
                      "wall_s": s.get("wall_seconds"), "git_commit": s.get("git_commit"), "command": " ".join(cmd)})
+        if s.get("digest_differs"):
+            rows[-1]["reused_from"] = src
+            rows[-1]["command"] += f"  (kept score of earlier agent files, commit {str(s.get('git_commit'))[:7]}: {src})"
     first = rows[0]["agent"]
     for r in rows[1:]:
         r["paired_vs_first"] = paired(times[r["agent"]], times[first])
