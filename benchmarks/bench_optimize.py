@@ -6,11 +6,14 @@
         control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.95).
 
     python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000] [--finalists K] [--reeval N]
+                                              [--fall-cost M] [--seed S]
         CMA-ES on WalkFront_S at the paper's budget (50 generations x 30 x 10), wall time and the
         re-evaluated walk speed (10 fresh noisy runs, with falls). Resumable: run it again after Ctrl-C.
         --finalists K: the harness's selection among the distribution mean, the K best candidates
         and the seed before the final re-evaluation (docs/optimize.md, "Finalists"); --reeval N
-        runs for the seed, each finalist and the answer (default 10).
+        runs for the seed, each finalist and the answer (default 10). --fall-cost M: a run that falls
+        also loses M metres (`skilldsl optimize --fall-cost`; the speed printed is then of the
+        penalised metres). --seed S: the search's seed (default 0).
 
     python benchmarks/bench_optimize.py trial [--repeats 5]
         Wall time per simulated second of a time-to-score-length trial (60 s: walks, turns, side
@@ -25,10 +28,11 @@ import sys
 import time
 
 
-def _task():
+def _task(fall_cost: float = 0.0):
     from skilldsl.resources import library_path
     from skilldsl.tasks import make_task
-    task, diags = make_task("walk_front", library_path("skills", "walk.skill"), "WalkFront_S")
+    task, diags = make_task("walk_front", library_path("skills", "walk.skill"), "WalkFront_S",
+                            **({"fall_cost": float(fall_cost)} if fall_cost else {}))
     if task is None:
         sys.exit("\n".join(d.message for d in diags))
     return task
@@ -89,9 +93,46 @@ def throughput(n_evals: int):
         ratios[w] = ours[w] / rate
         print(f"rollout  {w} thread(s):  {n_evals} x {steps} steps in {dt:6.2f} s = {rate:5.2f} eval-equivalents/s "
               f"({rate * steps:8.0f} steps/s)")
+    # the same physics without our controller: one rollout call replaying an evaluation's own
+    # controls from its own start (a walk on its feet has other contacts than a robot collapsing)
+    init_w, ctrl_w = _walk_controls(task, values)
+    replay = {}
     for w in (1, 2):
-        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.95)")
-    return {"steps_per_eval": steps, "ours_eval_per_s": ours, "ratio": ratios}
+        datas = [mujoco.MjData(m) for _ in range(w)]
+        t0 = time.perf_counter()
+        done = 0
+        while done < n_evals:
+            b = min(w, n_evals - done)
+            rollout.rollout(m, datas[:b] if b < w else datas, np.tile(init_w, (b, 1)),
+                            np.tile(ctrl_w, (b, 1, 1)), nstep=ctrl_w.shape[1])
+            done += b
+        dt = time.perf_counter() - t0
+        replay[w] = ours[w] / (n_evals / dt)
+        print(f"replay   {w} thread(s):  {n_evals} x {ctrl_w.shape[1]} steps of the walk's own controls in {dt:6.2f} s "
+              f"= {n_evals / dt:5.2f} eval-equivalents/s")
+    for w in (1, 2):
+        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.95); "
+              f"ours/replay of the walk's controls: {replay[w]:.2f}")
+    return {"steps_per_eval": steps, "ours_eval_per_s": ours, "ratio": ratios, "ratio_replay": replay}
+
+
+def _walk_controls(task, values):
+    """(initial state, controls (1, steps, nu)) of one walk_front evaluation that does not fall,
+    recorded from the rollout calls it makes."""
+    import numpy as np
+    from mujoco import rollout
+    from skilldsl.optimize import derive_seed
+    orig = rollout.rollout
+    for i in range(20):
+        calls = []
+        rollout.rollout = lambda *a, **k: calls.append((a[2], a[3])) or orig(*a, **k)
+        try:
+            res = task.evaluate(values, derive_seed(0, 9, 1000 + i))
+        finally:
+            rollout.rollout = orig
+        if not res.info.get("fell"):
+            return np.array(calls[0][0])[:1], np.concatenate([np.asarray(c) for _, c in calls], axis=1)[:1]
+    raise SystemExit("no walk_front evaluation without a fall in 20 seeds")
 
 
 def trial(repeats: int):
@@ -126,20 +167,22 @@ def trial(repeats: int):
     print(f"ratio trial / walk: {rows['mixed 60 s trial'] / rows['walk_front 15 s']:.2f}  (goal <= 1.0)")
 
 
-def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int = 0, reeval: int = 10):
+def paper(out: str, budget: int, popsize: int, avg: int, workers, finalists: int = 0, reeval: int = 10,
+          fall_cost: float = 0.0, seed: int = 0):
     from skilldsl.optimize import optimize
     from skilldsl.optimize.progress import default_progress
     from pathlib import Path
-    task = _task()
+    task = _task(fall_cost)
     space = task.space()
     from skilldsl.optimize.checkpoint import CHECKPOINT
     resume = (Path(out) / CHECKPOINT).exists()
     t0 = time.perf_counter()
-    res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=0, out=out,
+    res = optimize(task, space, algo="cma", budget=budget, popsize=popsize, avg=avg, seed=seed, out=out,
                    resume=resume, workers=workers, progress=default_progress("CMA-ES, paper budget"),
                    finalists=finalists, reeval_runs=reeval,
                    command=f"python benchmarks/bench_optimize.py paper --out {out} --budget {budget}"
-                           + (f" --finalists {finalists}" if finalists else "") + (f" --reeval {reeval}" if reeval != 10 else ""))
+                           + (f" --finalists {finalists}" if finalists else "") + (f" --reeval {reeval}" if reeval != 10 else "")
+                           + (f" --fall-cost {fall_cost:g}" if fall_cost else "") + (f" --seed {seed}" if seed else ""))
     s = res.summary
     print(json.dumps({k: s[k] for k in ("evaluations", "seed_fitness", "final", "verdict", "wall_seconds")}, indent=2))
     for r in s.get("selection") or []:
@@ -165,13 +208,15 @@ def main():
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--finalists", type=int, default=0)
     p.add_argument("--reeval", type=int, default=10)
+    p.add_argument("--fall-cost", type=float, default=0.0)
+    p.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.what == "throughput":
         throughput(a.evals)
     elif a.what == "trial":
         trial(a.repeats)
     else:
-        paper(a.out, a.budget, a.popsize, a.avg, a.workers, a.finalists, a.reeval)
+        paper(a.out, a.budget, a.popsize, a.avg, a.workers, a.finalists, a.reeval, a.fall_cost, a.seed)
 
 
 if __name__ == "__main__":

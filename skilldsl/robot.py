@@ -65,8 +65,13 @@ class RobotProfile:
     total_mass: float
     source: str = ""
     _lookup: dict[str, str] = field(default_factory=dict, repr=False)
+    _names: tuple[str, ...] = field(default=(), repr=False, compare=False)
+    _indices: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        self.joints = tuple(self.joints)
+        self._names = tuple(j.name for j in self.joints)       # joints is a tuple: fixed once built
+        self._indices = {n: i for i, n in enumerate(self._names)}
         for j in self.joints:
             self._lookup[j.name.lower()] = j.name
             for a in j.aliases:
@@ -75,7 +80,7 @@ class RobotProfile:
     # -- names ---------------------------------------------------------------------------------
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.joints)
+        return self._names
 
     def resolve(self, name: str) -> str | None:
         """The canonical joint name for a name or alias (case-insensitive), or None."""
@@ -88,7 +93,10 @@ class RobotProfile:
         return self.joints[self.index(canonical)]
 
     def index(self, name: str) -> int:
-        return self.joint_names.index(name)
+        try:
+            return self._indices[name]
+        except KeyError:
+            raise ValueError(f"{name!r} is not a joint of {self.name}") from None
 
     def all_names(self) -> list[str]:
         """Every accepted spelling, for "did you mean" suggestions."""

@@ -42,7 +42,8 @@ MAX_GETUPS = 3            # get-up attempts per fall
 GETUP_SLACK = 30.0        # s a get-up may run past its plan entry's end before the run gives up
 HARD_LIMIT_S = 600.0      # no run simulates longer than this, whatever its skills' waits say
 TIME_LIMIT_SLACK = 60.0   # a plan may run this much past the sum of its entries (get-ups)
-CHUNK = 50                # cycles per rollout call within a segment (a fall replays at most this)
+CHUNK = 50                # cycles of a segment's first rollout call (a fall there replays at most this)
+CHUNK_MAX = 200           # each call that ends without a fall doubles the next, up to this
 BATCH_CHUNK = 125         # the same in run_many (2.5 s: fewer calls; a fall wastes at most this)
 
 
@@ -172,12 +173,15 @@ class Trial:
     def _roll(self, cmds: np.ndarray, chunk: int, stop_at_fall: bool):
         """Roll `cmds` (cycles, joints) out from the world's state in chunks of `chunk` cycles.
         At a fall (when asked to stop there) or a blow-up the world is put back at its chunk's
-        start and rolled to that cycle. Returns (observations, lying per cycle, cycles played,
-        time of the first fall or None)."""
+        start and rolled to that cycle. A chunk that ends without a fall doubles the next, up to
+        `max(chunk, CHUNK_MAX)` cycles: a long open-loop segment costs a few calls, a fall early in
+        it replays at most `chunk`. Returns (observations, lying per cycle, cycles played, time of
+        the first fall or None)."""
         w = self.world
         n = len(cmds)
         parts, lyings = [], []
         cut, fell = 0, None
+        top = max(chunk, CHUNK_MAX)
         while cut < n:
             m = min(chunk, n - cut)
             snap = w.snapshot()
@@ -195,6 +199,8 @@ class Trial:
             cut += c
             if c < m or (f is not None and stop_at_fall):
                 break
+            if f is None:
+                chunk = min(2 * chunk, top)
         return _concat(parts), np.concatenate(lyings), cut, fell
 
     def _detect(self, ob, stop_at_fall: bool) -> tuple[int, float | None, np.ndarray]:

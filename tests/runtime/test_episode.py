@@ -124,6 +124,33 @@ def test_a_fall_on_the_last_cycle_of_a_chunk_stops_there(world, skills, monkeypa
     _same(run_plan(world, sk, plan, 3, segments=False), run_plan(world, sk, plan, 3))
 
 
+def test_chunks_grow_and_a_fall_on_a_grown_chunks_last_cycle_stops_there(world, skills, monkeypatch):
+    """Chunks double after each call without a fall, up to CHUNK_MAX: a fall on the last cycle
+    of the second (grown) chunk stops there, a walk longer than several capped chunks equals the
+    per-cycle path, and the growth takes fewer rollout calls than fixed chunks."""
+    import skilldsl.runtime.episode as E
+    sk = dict(skills, Topple=_topple(world.robot))
+    plan = [("Stand", 0.5), ("Topple", 6.0)]
+    ref = run_plan(world, sk, plan, 3, segments=False, recover=False)
+    n = round(ref.falls[0] / world.cycle) - E.cycles_for(0.5, world.cycle)   # cycles up to the fall
+    first = -(-n // 3)
+    monkeypatch.setattr(E, "CHUNK", first)
+    monkeypatch.setattr(E, "CHUNK_MAX", n - first)          # the second chunk ends on the fall
+    assert first < n - first <= 2 * first
+    _same(ref, run_plan(world, sk, plan, 3, recover=False))
+    _same(run_plan(world, sk, plan, 3, segments=False), run_plan(world, sk, plan, 3))
+
+    calls = []
+    orig = world.rollout
+    monkeypatch.setattr(world, "rollout", lambda *a, **k: calls.append(a[0].shape[1]) or orig(*a, **k))
+    monkeypatch.setattr(E, "CHUNK", 10)
+    monkeypatch.setattr(E, "CHUNK_MAX", 40)
+    walk = [("Stand", 0.2), ("WalkFront_S", 4.0)]          # 200 cycles of walk: 10, 20, 40, 40, ...
+    got = run_plan(world, skills, walk, 1)
+    assert [c for c in calls if c > 10][:3] == [20, 40, 40]
+    _same(run_plan(world, skills, walk, 1, segments=False), got)
+
+
 def test_measure_to_ends_the_measured_stretch_at_an_entry_on_every_path(world, skills):
     """measure_to: statistics from the start of entry measure_from to the end of entry
     measure_to; run_many equals run_plan per seed, falls included (they count over the run)."""
