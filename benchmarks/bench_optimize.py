@@ -1,9 +1,12 @@
 """Optimisation throughput and the paper's budget end to end. Prints figures; not a test.
 
-    python benchmarks/bench_optimize.py throughput [--evals 20]
+    python benchmarks/bench_optimize.py throughput [--evals 20] [--repeats 5]
         15 s walk_front evaluations per second with 1 and 2 workers (the harness's own dispatch),
         and the same number of physics steps of the same model by mujoco.rollout with zero
-        control on 1 and 2 threads, in the same run; ratio = ours / rollout (goal >= 0.95).
+        control on 1 and 2 threads, and a replay of one evaluation's own controls (the same
+        physics without our controller); ratio = ours / rollout (goal >= 0.95). The three are
+        measured in interleaved blocks of --evals, --repeats times, so that load from elsewhere
+        moves them alike; the ratios printed are the blocks' median and range.
 
     python benchmarks/bench_optimize.py paper [--out runs/bench-paper] [--budget 15000] [--finalists K] [--reeval N]
                                               [--fall-cost M] [--seed S]
@@ -45,8 +48,14 @@ def _steps_per_eval(task, space) -> int:
     return int(round(sim.data.time / sim.timestep)), sim
 
 
-def throughput(n_evals: int):
+def throughput(n_evals: int, repeats: int = 5):
+    """Ours, raw rollout (zero control) and a replay of the walk's own controls, measured in
+    interleaved blocks (ours, rollout, replay; again `repeats` times) so that a neighbour's load on
+    a shared machine moves all three alike; the ratios are each block's, median and range."""
+    import statistics
+
     import mujoco
+    import numpy as np
     from mujoco import rollout
 
     from skilldsl.optimize import derive_seed, make_executor
@@ -57,63 +66,54 @@ def throughput(n_evals: int):
     values = space.mapping(space.defaults)
     steps, sim = _steps_per_eval(task, space)
     print(f"one walk_front evaluation = {steps} physics steps ({steps * sim.timestep:.2f} s simulated, "
-          f"timestep {sim.timestep * 1000:.1f} ms)")
-    jobs = [(values, derive_seed(0, 9, i)) for i in range(n_evals)]
-    ours = {}
-    for w in (1, 2):
-        with make_executor(w) as h:
-            dispatch(task, jobs[: 2 * w], h)          # warm-up: workers build their model
-            t0 = time.perf_counter()
-            res = dispatch(task, jobs, h)
-            dt = time.perf_counter() - t0
-        ours[w] = n_evals / dt
-        fell = sum(1 for r in res if (r.get("info") or {}).get("fell"))
-        print(f"ours     {w} worker(s): {n_evals} evaluations in {dt:6.2f} s = {ours[w]:5.2f} eval/s "
-              f"({ours[w] * steps:8.0f} steps/s; {fell} fell)")
-    import numpy as np
+          f"timestep {sim.timestep * 1000:.1f} ms); {repeats} interleaved blocks of {n_evals} evaluations "
+          f"per row and worker count")
     m = sim.model
     sim.reset(0)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.empty(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, sim.data, state0, spec)
-    ctrl = np.zeros((1, steps, m.nu))
-    ratios = {}
-    for w in (1, 2):
-        datas = [mujoco.MjData(m) for _ in range(w)]
-        init = np.tile(state0, (w, 1))
-        rollout.rollout(m, datas, init, ctrl[:, :50], nstep=50)      # warm-up
-        t0 = time.perf_counter()
-        done = 0
-        while done < n_evals:
-            b = min(w, n_evals - done)
-            rollout.rollout(m, datas[:b] if b < w else datas, init[:b], np.tile(ctrl, (b, 1, 1)), nstep=steps)
-            done += b
-        dt = time.perf_counter() - t0
-        rate = n_evals / dt
-        ratios[w] = ours[w] / rate
-        print(f"rollout  {w} thread(s):  {n_evals} x {steps} steps in {dt:6.2f} s = {rate:5.2f} eval-equivalents/s "
-              f"({rate * steps:8.0f} steps/s)")
-    # the same physics without our controller: one rollout call replaying an evaluation's own
-    # controls from its own start (a walk on its feet has other contacts than a robot collapsing)
+    zero = np.zeros((1, steps, m.nu))
+    # the same physics without our controller: an evaluation's own controls from its own start
+    # (a walk on its feet has other contacts than a robot collapsing under zero control)
     init_w, ctrl_w = _walk_controls(task, values)
-    replay = {}
-    for w in (1, 2):
-        datas = [mujoco.MjData(m) for _ in range(w)]
+
+    def raw(datas, init, ctrl, w):
         t0 = time.perf_counter()
         done = 0
         while done < n_evals:
             b = min(w, n_evals - done)
-            rollout.rollout(m, datas[:b] if b < w else datas, np.tile(init_w, (b, 1)),
-                            np.tile(ctrl_w, (b, 1, 1)), nstep=ctrl_w.shape[1])
+            rollout.rollout(m, datas[:b] if b < w else datas, np.tile(init, (b, 1)), np.tile(ctrl, (b, 1, 1)),
+                            nstep=ctrl.shape[1])
             done += b
-        dt = time.perf_counter() - t0
-        replay[w] = ours[w] / (n_evals / dt)
-        print(f"replay   {w} thread(s):  {n_evals} x {ctrl_w.shape[1]} steps of the walk's own controls in {dt:6.2f} s "
-              f"= {n_evals / dt:5.2f} eval-equivalents/s")
+        return n_evals / (time.perf_counter() - t0)
+
+    out = {"steps_per_eval": steps, "evals_per_block": n_evals, "repeats": repeats}
     for w in (1, 2):
-        print(f"ratio ours/rollout, {w} worker(s): {ratios[w]:.2f}  (goal >= 0.95); "
-              f"ours/replay of the walk's controls: {replay[w]:.2f}")
-    return {"steps_per_eval": steps, "ours_eval_per_s": ours, "ratio": ratios, "ratio_replay": replay}
+        datas = [mujoco.MjData(m) for _ in range(w)]
+        rollout.rollout(m, datas, np.tile(state0, (w, 1)), zero[:, :50], nstep=50)      # warm-up
+        rows = {"ours": [], "rollout": [], "replay": []}
+        fell = 0
+        with make_executor(w) as h:
+            dispatch(task, [(values, derive_seed(0, 9, 10_000 + i)) for i in range(2 * w)], h)   # workers build
+            for r in range(repeats):
+                jobs = [(values, derive_seed(0, 9, r * n_evals + i)) for i in range(n_evals)]
+                t0 = time.perf_counter()
+                res = dispatch(task, jobs, h)
+                rows["ours"].append(n_evals / (time.perf_counter() - t0))
+                fell += sum(1 for x in res if (x.get("info") or {}).get("fell"))
+                rows["rollout"].append(raw(datas, state0[None], zero, w))
+                rows["replay"].append(raw(datas, init_w, ctrl_w, w))
+        ratio = [a / b for a, b in zip(rows["ours"], rows["rollout"])]
+        ratio_r = [a / b for a, b in zip(rows["ours"], rows["replay"])]
+        med = {k: statistics.median(v) for k, v in rows.items()}
+        print(f"{w} worker(s): ours {med['ours']:5.2f} eval/s ({fell} fell); rollout, zero control "
+              f"{med['rollout']:5.2f}; replay of the walk's controls {med['replay']:5.2f} (medians)")
+        print(f"  ratio ours/rollout: median {statistics.median(ratio):.2f} (blocks {min(ratio):.2f}-{max(ratio):.2f}; "
+              f"goal >= 0.95); ours/replay: median {statistics.median(ratio_r):.2f} "
+              f"({min(ratio_r):.2f}-{max(ratio_r):.2f})")
+        out[w] = {"eval_per_s": rows, "ratio": ratio, "ratio_replay": ratio_r}
+    return out
 
 
 def _walk_controls(task, values):
@@ -197,7 +197,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="what", required=True)
     t = sub.add_parser("throughput")
-    t.add_argument("--evals", type=int, default=20)
+    t.add_argument("--evals", type=int, default=20, help="evaluations per block")
+    t.add_argument("--repeats", type=int, default=5, help="interleaved blocks per worker count")
     tr = sub.add_parser("trial")
     tr.add_argument("--repeats", type=int, default=5)
     p = sub.add_parser("paper")
@@ -212,7 +213,7 @@ def main():
     p.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.what == "throughput":
-        throughput(a.evals)
+        throughput(a.evals, a.repeats)
     elif a.what == "trial":
         trial(a.repeats)
     else:
