@@ -21,7 +21,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from mujoco import rollout  # noqa: E402
 
-from skilldsl.runtime import CycleRunner  # noqa: E402
+from skilldsl.runtime import CycleRunner, run_plan  # noqa: E402
 from skilldsl.sim import Simulator  # noqa: E402
 from skilldsl.sim.load import library_skills  # noqa: E402
 
@@ -32,7 +32,7 @@ def bench(timestep: float, repeats: int, seconds: float) -> None:
     plan = [("WalkFront_S", seconds)]
     ours, speeds, falls = [], [], 0
     for i in range(repeats):
-        res = sim.run(skills, plan, seed=i, recover=False)
+        res = run_plan(sim, skills, plan, i, recover=False)
         ours.append(res.sim_seconds / res.wall_seconds)
         speeds.append(res.forward_m / max(res.measured_seconds, 1e-9))
         falls += res.fell
@@ -91,8 +91,8 @@ def physics_table(seeds: int = 3) -> None:
         for ts in (0.002, 0.005, 0.01, 0.02):
             sim = Simulator(0, noise=True, timestep=ts, integrator=integ)
             t0 = time.perf_counter()
-            st = [sim.run(skills, [("Stand", 10.0)], s, recover=False) for s in range(seeds)]
-            wk = [sim.run(skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], s, recover=False) for s in range(seeds)]
+            st = [run_plan(sim, skills, [("Stand", 10.0)], s, recover=False) for s in range(seeds)]
+            wk = [run_plan(sim, skills, [("Stand", 0.5), ("WalkFront_S", 15.0)], s, recover=False) for s in range(seeds)]
             wall = (time.perf_counter() - t0) / (2 * seeds)
             speed = statistics.mean(r.forward_m / max(r.measured_seconds, 0.02) for r in wk)
             print(f"{integ:12s} {ts * 1000:4.0f} ms  stand falls {sum(r.fell for r in st)}/{seeds}  "

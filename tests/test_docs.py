@@ -221,7 +221,11 @@ def _run_slow_sh(cmd: str) -> tuple[int, str]:
         cmd = sys.executable + cmd[cmd.index(" "):]
     if "skilldsl render" in cmd and "--width" not in cmd:
         cmd = re.sub(r"--seconds [\d.]+", "--seconds 0.4", cmd) + " --width 160 --height 120"
-    if "skilldsl optimize" in cmd or "skilldsl compare-algorithms" in cmd:
+    if "bench_optimize.py throughput" in cmd:
+        cmd = re.sub(r"--evals \d+", "--evals 4", cmd)
+        cmd += "" if "--evals" in cmd else " --evals 4"
+        cmd = re.sub(r"--repeats \d+", "--repeats 1", cmd) if "--repeats" in cmd else cmd + " --repeats 1"
+    if "skilldsl optimize" in cmd or "skilldsl compare-algorithms" in cmd or "bench_optimize.py paper" in cmd:
         for opt, v in (("--budget", "8"), ("--popsize", "4"), ("--avg", "1")):
             if opt not in cmd:
                 cmd += f" {opt} {v}"
@@ -254,6 +258,9 @@ def _run(doc: Path, include_slow: bool):
             continue
         rc, log = (_run_slow_sh if st.speed == "slow" else _run_cheap_sh)(st.text)
         want = 1 if st.expect and any("error[" in e for e in st.expect) else 0   # a transcript of errors
+        said = re.search(r"#.*\bexits (\d+)\b", st.text)      # the doc says the exit status: `# ... exits 1 ...`
+        if said:
+            want = int(said.group(1))
         assert rc == want, f"{where}: `{st.text}` exited {rc}:\n{log[-3000:]}"
         got = [ln.rstrip() for ln in log.splitlines()]
         for e in st.expect or ():

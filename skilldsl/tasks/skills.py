@@ -66,11 +66,12 @@ class SkillTask(Task):
         from ..diagnostics import did_you_mean
         from ..lang import load_text
         from ..resources import library_path
+        from ..files import read_source
         path = Path(skill_file)
         try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as e:
-            return None, [error("T001", f"cannot read {path}: {e.strerror or e}")]
+            text = read_source(path)
+        except (OSError, UnicodeDecodeError) as e:
+            return None, [error("T001", f"cannot read {path}: {_why(e)}")]
         files = {str(path): text}
         mod = load_text(text, str(path))
         diags = list(mod.diagnostics)
@@ -83,9 +84,9 @@ class SkillTask(Task):
         for extra in extra_files:
             p = Path(extra)
             try:
-                files[str(p)] = p.read_text(encoding="utf-8")
-            except OSError as e:
-                return None, diags + [error("T001", f"cannot read {p}: {e.strerror or e}")]
+                files[str(p)] = read_source(p)
+            except (OSError, UnicodeDecodeError) as e:
+                return None, diags + [error("T001", f"cannot read {p}: {_why(e)}")]
         have = set(mod.skills)
         for f in cls.support:
             p = library_path("skills", f)
@@ -201,6 +202,13 @@ def _shown(path: str) -> str:
         return "library/" + Path(path).resolve().relative_to(library_path().resolve()).as_posix()
     except ValueError:
         return str(path)
+
+
+def _why(exc: Exception) -> str:
+    """What a failed read of a source file says: the OS's reason, or that it is not UTF-8."""
+    if isinstance(exc, UnicodeDecodeError):
+        return f"not UTF-8 text (byte {exc.start})"
+    return str(getattr(exc, "strerror", None) or exc)
 
 
 class WalkFront(SkillTask):

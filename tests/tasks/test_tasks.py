@@ -22,6 +22,10 @@ def test_unknown_task_and_skill_are_diagnostics_not_tracebacks(tmp_path):
     bad.write_text("SKILL X\nKEYFRAME 1\nsetTarget nosuchjoint 3\nwait 0.1\n")
     t, d = make_task("walk_front", bad, "X")
     assert t is None and any(x.is_error for x in d)
+    binary = tmp_path / "binary.skill"
+    binary.write_bytes(b"\x80SKILL X\n")           # not UTF-8 (the fuzz test's find): a diagnostic
+    t, d = make_task("walk_front", binary, "X")
+    assert t is None and d[0].code == "T001" and "not UTF-8" in d[0].message
 
 
 def test_task_is_picklable_and_small_and_its_space_is_the_skill_params():
