@@ -25,6 +25,9 @@ def _add_task_args(p, params_help="parameter file (TOML or UT tab form): startin
                                     "(with an agent: the skill node); required unless --behaviour")
     p.add_argument("--behaviour", "--behavior", action="store_true",
                    help="with an agent: optimise its behaviour's thresholds (the paper's A5) instead of a skill")
+    p.add_argument("--thresholds", metavar="NAMES", default="",
+                   help="with an agent and --skill: also these thresholds of its behaviour (comma-separated, "
+                        "e.g. settle_s,step_settle_s), optimised together with the skill")
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
@@ -129,6 +132,9 @@ def _load_task(args):
         args.skill = TimeToScore.BEHAVIOUR
     if not args.skill:
         return None, fail("--skill is required (the skill to optimise)" + (" or --behaviour" if is_agent else ""))
+    thresholds = tuple(t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip())
+    if thresholds and not is_agent:
+        return None, fail("--thresholds needs an .agent file (they are its behaviour's)")
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
     if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back")):
@@ -151,7 +157,8 @@ def _load_task(args):
             return None, fail(why)
         from ..tasks.score import TimeToScore
         cap = getattr(args, "cap", None)
-        task, tdiags = TimeToScore.load(args.skillfile, args.skill, **({"cap_s": cap} if cap else {}))
+        task, tdiags = TimeToScore.load(args.skillfile, args.skill, **({"cap_s": cap} if cap else {}),
+                                        **({"thresholds": thresholds} if thresholds else {}))
         if tdiags:
             print(render_all(tdiags, color=use_color(sys.stderr)), file=sys.stderr)
         return (task, None) if task is not None else (None, 2)
@@ -209,6 +216,8 @@ def _fmt_stats(s: dict, unit: str) -> str:
 
 def _command_line(args) -> str:
     what = ["--behaviour"] if getattr(args, "behaviour", False) else ["--skill", args.skill]
+    if getattr(args, "thresholds", ""):
+        what += ["--thresholds", args.thresholds]
     parts = ["skilldsl", "optimize", args.skillfile, *what, "--task", args.task, "--algo", args.algo,
              "--budget", str(args.budget), "--popsize", str(args.popsize), "--avg", str(args.avg),
              "--seed", str(args.seed), "--out", str(args.out)]
@@ -285,15 +294,52 @@ def _write_agent(args, summary) -> int:
     """The answer as the node's parameter file and a copy of the agent whose node uses it."""
     from ..files import OutputRefused
     from ..graph.decouple import with_behaviour, with_params
+    thresholds = [t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip()]
     try:
         if args.skill == "behaviour":
             agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent)
+        elif thresholds:
+            return _write_agent_with_thresholds(args, summary, thresholds)
         else:
             agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent)
     except (OSError, ValueError, OutputRefused) as e:
         return fail(str(e))
     what = "behaviour" if args.skill == "behaviour" else args.skill
     print(f"agent : {agent_path} (its {what} reads {params_path})")
+    return 0
+
+
+def _write_agent_with_thresholds(args, summary, thresholds) -> int:
+    """A skill optimised with some thresholds: the node's parameter file, a behaviour file (the
+    agent's own with the new thresholds) and the agent reading both. The skill's file and an
+    intermediate agent are written first, then the behaviour's; on a failure nothing stays."""
+    import os
+    from ..files import OutputRefused
+    from ..graph.decouple import with_behaviour, with_params
+    out = Path(args.out_agent)
+    vals = summary["params"]
+    own = {k: v for k, v in vals.items() if k not in thresholds}
+    mid = out.with_name(f"{out.stem}_skill.agent")
+    written = []
+    try:
+        mid_agent, params_path = with_params(args.skillfile, args.skill, own, mid)
+        written += [mid_agent, params_path]
+        from ..tasks.score import _scoring
+        base = _scoring(args.skillfile, False)[2].spec.values          # the agent's own thresholds
+        thr = {**{k: float(v) for k, v in base.items()}, **{k: float(vals[k]) for k in thresholds if k in vals}}
+        agent_path, behaviour_path = with_behaviour(mid_agent, thr, out)
+    except (OSError, ValueError, OutputRefused) as e:
+        for f in written[:1]:            # the intermediate agent; the node's file is kept only with it
+            Path(f).unlink(missing_ok=True)
+        if written:
+            Path(written[1]).unlink(missing_ok=True)
+        return fail(str(e))
+    os.unlink(mid_agent)
+    from ..files import atomic_write
+    text = Path(behaviour_path).read_text(encoding="utf-8")
+    atomic_write(behaviour_path, text.replace(f"(from agent {Path(mid_agent).stem})",
+                                              f"with {args.skill}: {', '.join(thresholds)} (from {args.skillfile})", 1))
+    print(f"agent : {agent_path} (its {args.skill} reads {params_path}, its behaviour {behaviour_path})")
     return 0
 
 

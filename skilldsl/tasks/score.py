@@ -282,6 +282,11 @@ class TimeToScore:
         task = TimeToScore("library/agents/A0.agent", "WalkFront_S")
         task.evaluate(task.space().defaults, seed=3).fitness      # e.g. -142.6
 
+    With `thresholds` (names of the behaviour's thresholds) the candidate is the node's
+    parameters followed by those thresholds, optimised together: a skill and the behaviour that
+    plays it depend on each other (how long the robot settles before a walk, say), and this is
+    the paper's interdependence at the grain of one skill.
+
     Picklable and small: it holds the agent's path; each worker loads the agent, its behaviour
     and the world once (the per-process cache of score_trial) and compiles only the node."""
 
@@ -293,12 +298,14 @@ class TimeToScore:
 
     BEHAVIOUR = "behaviour"        # `node` for the behaviour's thresholds instead of a skill
 
-    def __init__(self, agent_path: str, node: str, *, cap_s: float = CAP_S, truth: bool = False):
+    def __init__(self, agent_path: str, node: str, *, cap_s: float = CAP_S, truth: bool = False,
+                 thresholds=()):
         self.agent_path = str(agent_path)
         self.node = str(node)
         self.skill = self.node
         self.cap_s = float(cap_s)
         self.truth = bool(truth)
+        self.thresholds = tuple(str(t) for t in thresholds)
 
     @classmethod
     def load(cls, agent_path: str, node: str, **kw):
@@ -309,12 +316,29 @@ class TimeToScore:
             agent = _scoring(agent_path, kw.get("truth", False))[0]
         except ScoreSetupError as exc:
             return None, list(exc.diagnostics)
+        thresholds = tuple(kw.get("thresholds") or ())
         if node == cls.BEHAVIOUR:
+            if thresholds:
+                return None, [error("T004", "--thresholds goes with --skill NODE: with --behaviour every "
+                                            "threshold is optimised already")]
             return cls(agent_path, node, **kw), []
         n = agent.nodes.get(node)
         if n is None or n.loaded is None or n.loaded.template is None:
             return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
                                 hint=did_you_mean(node, agent.nodes) or f"skills: {', '.join(agent.nodes)}")]
+        if thresholds:
+            factory = _scoring(agent_path, kw.get("truth", False))[2]
+            names = factory.spec.space.names
+            for t in thresholds:
+                if t not in names:
+                    return None, [error("T004", f"the behaviour of agent {agent.name} has no threshold '{t}'",
+                                        hint=did_you_mean(t, names) or f"thresholds: {', '.join(names)}")]
+            if len(set(thresholds)) != len(thresholds):
+                return None, [error("T004", f"--thresholds names a threshold twice: {', '.join(thresholds)}")]
+            clash = sorted(set(thresholds) & set(n.param_space().names))
+            if clash:
+                return None, [error("T004", f"{node} has a PARAM named like the threshold {clash[0]}: "
+                                            "the two cannot be optimised together")]
         return cls(agent_path, node, **kw), []
 
     def _setup(self):
@@ -325,7 +349,29 @@ class TimeToScore:
         agent, _, factory, _ = self._setup()
         if self.node == self.BEHAVIOUR:
             return factory.spec.space
-        return agent.nodes[self.node].param_space()
+        sp = agent.nodes[self.node].param_space()
+        if self.thresholds:
+            from ..params import ParamSpace
+            sp = sp.merge(ParamSpace(factory.spec.space[t] for t in self.thresholds))
+        return sp
+
+    def split(self, x) -> tuple[dict, dict]:
+        """(the node's values, the thresholds' values) of a candidate (vector or mapping) of a
+        task with `thresholds`; each complete (the node's and the behaviour's own values where
+        the candidate leaves one out)."""
+        agent, _, factory, _ = self._setup()
+        node = agent.nodes[self.node]
+        names = tuple(node.loaded.template.params.names)
+        if not isinstance(x, dict):
+            vec = np.asarray(x, dtype=float).ravel()
+            allnames = names + self.thresholds
+            if len(vec) != len(allnames):
+                raise ValueError(f"{self.node} with {len(self.thresholds)} threshold(s): a vector of "
+                                 f"{len(allnames)} values is needed, got {len(vec)}")
+            x = dict(zip(allnames, vec.tolist()))
+        thr = {**factory.spec.values, **{k: float(v) for k, v in x.items() if k in self.thresholds}}
+        own = {**node.values(), **{k: v for k, v in x.items() if k not in self.thresholds}}
+        return own, thr
 
     def env(self, x) -> dict:
         agent, _, factory, _ = self._setup()
@@ -334,6 +380,8 @@ class TimeToScore:
             if isinstance(x, dict):
                 return {**factory.spec.values, **x}
             return {**factory.spec.values, **dict(zip(sp.names, np.asarray(x, dtype=float).ravel().tolist()))}
+        if self.thresholds:
+            return self.split(x)[0]
         node = agent.nodes[self.node]
         vals = node.values()
         if isinstance(x, dict):
@@ -358,9 +406,17 @@ class TimeToScore:
             r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
                           behaviour_values=vals)
         else:
-            compiled = agent.nodes[self.node].loaded.template.compile(self.env(x))
+            own, thr = self.split(x) if self.thresholds else (self.env(x), None)
+            if thr is not None:
+                from ..behaviours.params import CONSISTENCY
+                broken = [msg for ok, msg in CONSISTENCY if not ok(thr)]
+                if broken:
+                    return Evaluation(-self.cap_s, {"fell": False, "falls": 0, "outcome": "inconsistent",
+                                                    "scored": False, "time_s": self.cap_s, "kicks": 0,
+                                                    "inconsistent": broken[0]})
+            compiled = agent.nodes[self.node].loaded.template.compile(own)
             r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
-                          skills={self.node: compiled})
+                          skills={self.node: compiled}, behaviour_values=thr)
         # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the
         # harness's "fell" (the run could not go on)
         return Evaluation(-float(r.time_s), {"fell": r.outcome == "stuck", "falls": r.falls, "outcome": r.outcome,
@@ -370,8 +426,11 @@ class TimeToScore:
         return [self.evaluate(x, s) for s in seeds]
 
     def describe(self) -> dict:
-        return {"task": self.name, "unit": self.unit, "penalty": self.penalty, "agent": self.agent_path,
-                "skill": self.node, "cap_s": self.cap_s, "truth": self.truth}
+        d = {"task": self.name, "unit": self.unit, "penalty": self.penalty, "agent": self.agent_path,
+             "skill": self.node, "cap_s": self.cap_s, "truth": self.truth}
+        if self.thresholds:
+            d["thresholds"] = list(self.thresholds)
+        return d
 
     def extra_summary(self, mean: float) -> dict:
         return {"time_to_score_s": -mean}

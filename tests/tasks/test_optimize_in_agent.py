@@ -109,3 +109,46 @@ def test_an_inconsistent_answer_is_not_written(tmp_path):
     with pytest.raises(ValueError, match="B010"):
         with_behaviour(A0, vals, tmp_path / "A5.agent")
     assert not list(tmp_path.iterdir())
+
+
+def test_a_skill_and_some_thresholds_are_one_candidate():
+    """--thresholds: the node's PARAMs followed by the named thresholds; at the defaults the trial
+    is the plain node task's, and a threshold of the candidate reaches the behaviour."""
+    t, diags = TimeToScore.load(A0, "WalkFront_S", cap_s=6.0, thresholds=("settle_s", "step_settle_s"))
+    assert not diags
+    sp = t.space()
+    assert sp.names[-2:] == ("settle_s", "step_settle_s") and len(sp) == 14
+    plain, _ = TimeToScore.load(A0, "WalkFront_S", cap_s=6.0)
+    assert t.evaluate(sp.defaults, 2).info == plain.evaluate(plain.space().defaults, 2).info
+    own, thr = t.split(dict(zip(sp.names, sp.defaults), settle_s=0.25))
+    assert thr["settle_s"] == 0.25 and "settle_s" not in own and own["lhip1"] == sp.defaults[0]
+    assert thr["approach_dist"] == t._setup()[2].spec.values["approach_dist"]
+    with pytest.raises(ValueError, match="14 values"):
+        t.split(sp.defaults[:12])
+    bad, d = TimeToScore.load(A0, "WalkFront_S", thresholds=("settle",))
+    assert bad is None and d[0].code == "T004" and "settle_s" in d[0].hint
+    bad, d = TimeToScore.load(A0, "behaviour", thresholds=("settle_s",))
+    assert bad is None and d[0].code == "T004"
+
+
+def test_optimize_a_node_with_thresholds_writes_both_files_and_the_agent(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["optimize", A0, "--skill", "WalkFront_S", "--thresholds", "settle_s", "--budget", "2", "--popsize", "2",
+               "--avg", "1", "--cap", "3", "--sigma0", "0.01", "--reeval", "1", "--workers", "1", "-q",
+               "--out", str(out), "--out-agent", str(tmp_path / "A1.agent")])
+    assert rc == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["task_config"]["thresholds"] == ["settle_s"] and "settle_s" in s["params"]
+    assert "--thresholds settle_s" in (out / "command.txt").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["A1.agent", "behaviour_a1.toml", "run", "walk_front_s.toml"]
+    g = load_agent(tmp_path / "A1.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"]
+    assert g.nodes["WalkFront_S"].params == pytest.approx({k: v for k, v in s["params"].items() if k != "settle_s"})
+    from skilldsl.behaviours import load_behaviour
+    spec, _ = load_behaviour(g.behaviour.path, list(g.nodes))
+    assert spec.values["settle_s"] == pytest.approx(s["params"]["settle_s"])
+    assert spec.values["approach_dist"] == load_behaviour(None, list(g.nodes))[0].values["approach_dist"]
+    assert "(from agent A1_skill)" not in g.behaviour.path.read_text()
+    assert main(["optimize", "library/skills/walk.skill", "--skill", "WalkFront_S", "--thresholds", "settle_s",
+                 "--out", str(tmp_path / "r2")]) != 0
+    assert "--thresholds needs an .agent" in capsys.readouterr().err
