@@ -87,7 +87,11 @@ class DaskExecutor(Executor):
 
 
 def _ignore_sigint():
+    """Workers leave Ctrl-C and SIGTERM to the main process (sent to the whole process group,
+    they would otherwise die mid-evaluation and break the pool): it stops the run, keeps what
+    finished and shuts the pool down."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def default_workers() -> int:

@@ -295,6 +295,41 @@ def test_score_end_to_end_two_short_trials(tmp_path, capsys):
     assert j2["mean_s"] == j["mean_s"] == again["mean_s"]
 
 
+def test_sigterm_to_the_process_group_stops_like_ctrl_c(tmp_path):
+    """SIGTERM to the command's whole process group (a batch scheduler's preemption, `kill -TERM
+    -PGID`) with two worker processes: exit 130, no traceback, the finished trials kept and the
+    resume command printed, as for Ctrl-C (the workers leave the signal to the main process)."""
+    pytest.importorskip("mujoco")
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "run"
+    argv = [sys.executable, "-m", "skilldsl", "score", str(A0), "--runs", "400", "--cap", "20", "--out", str(out),
+            "--workers", "2"]
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         env=dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2])))
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        time.sleep(0.2)
+        if (out / "trials.jsonl").exists() and (out / "trials.jsonl").read_text().count("\n") >= 2:
+            break
+    os.killpg(p.pid, signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and "interrupted:" in err and "--resume" in err, err
+    kept, _ = cmd.read_trials(out / "trials.jsonl")
+    assert 2 <= len(kept) < 400, (len(kept), err)
+    for _ in range(50):               # the workers and multiprocessing's resource tracker exit with it
+        left = subprocess.run(["ps", "-o", "pid=,stat=", "-g", str(p.pid)], capture_output=True, text=True).stdout
+        left = [ln for ln in left.splitlines() if ln.split() and not ln.split()[1].startswith("Z")]
+        if not left:
+            break
+        time.sleep(0.2)
+    assert not left, f"processes of the group still running: {left}"
+
+
 def test_ctrl_c_keeps_finished_trials_and_says_how_to_resume(tmp_path):
     """SIGINT in the middle of a run: exit 130, no traceback, the finished trials in
     trials.jsonl, and the printed command (with --resume) finishes the run."""
