@@ -132,7 +132,7 @@ def _load_task(args):
         args.skill = TimeToScore.BEHAVIOUR
     if not args.skill:
         return None, fail("--skill is required (the skill to optimise)" + (" or --behaviour" if is_agent else ""))
-    thresholds = tuple(t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip())
+    thresholds = _thresholds(args)
     if thresholds and not is_agent:
         return None, fail("--thresholds needs an .agent file (they are its behaviour's)")
     if getattr(args, "cap", None) is not None and not is_agent:
@@ -294,7 +294,7 @@ def _write_agent(args, summary) -> int:
     """The answer as the node's parameter file and a copy of the agent whose node uses it."""
     from ..files import OutputRefused
     from ..graph.decouple import with_behaviour, with_params
-    thresholds = [t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip()]
+    thresholds = _thresholds(args)
     try:
         if args.skill == "behaviour":
             agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent)
@@ -309,37 +309,34 @@ def _write_agent(args, summary) -> int:
     return 0
 
 
+def _thresholds(args) -> tuple[str, ...]:
+    """The behaviour thresholds `--thresholds a,b` names (none without the option)."""
+    return tuple(t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip())
+
+
 def _write_agent_with_thresholds(args, summary, thresholds) -> int:
     """A skill optimised with some thresholds: the node's parameter file, a behaviour file (the
-    agent's own with the new thresholds) and the agent reading both. The skill's file and an
-    intermediate agent are written first, then the behaviour's; on a failure nothing stays."""
-    import os
+    agent's own thresholds with the new values) and the agent reading both. The node's file and
+    an intermediate agent are written first, then the behaviour's and the agent; the
+    intermediate agent is removed, and on a failure nothing stays."""
     from ..files import OutputRefused
     from ..graph.decouple import with_behaviour, with_params
+    from ..tasks.score import _scoring
     out = Path(args.out_agent)
     vals = summary["params"]
     own = {k: v for k, v in vals.items() if k not in thresholds}
-    mid = out.with_name(f"{out.stem}_skill.agent")
+    thr = {**_scoring(args.skillfile, False)[2].spec.values, **{k: vals[k] for k in thresholds if k in vals}}
     written = []
     try:
-        mid_agent, params_path = with_params(args.skillfile, args.skill, own, mid)
-        written += [mid_agent, params_path]
-        from ..tasks.score import _scoring
-        base = _scoring(args.skillfile, False)[2].spec.values          # the agent's own thresholds
-        thr = {**{k: float(v) for k, v in base.items()}, **{k: float(vals[k]) for k in thresholds if k in vals}}
-        agent_path, behaviour_path = with_behaviour(mid_agent, thr, out)
+        written += with_params(args.skillfile, args.skill, own, out.with_name(f"{out.stem}_skill.agent"))
+        agent_path, behaviour_path = with_behaviour(
+            written[0], thr, out, origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}")
     except (OSError, ValueError, OutputRefused) as e:
-        for f in written[:1]:            # the intermediate agent; the node's file is kept only with it
+        for f in written:
             Path(f).unlink(missing_ok=True)
-        if written:
-            Path(written[1]).unlink(missing_ok=True)
         return fail(str(e))
-    os.unlink(mid_agent)
-    from ..files import atomic_write
-    text = Path(behaviour_path).read_text(encoding="utf-8")
-    atomic_write(behaviour_path, text.replace(f"(from agent {Path(mid_agent).stem})",
-                                              f"with {args.skill}: {', '.join(thresholds)} (from {args.skillfile})", 1))
-    print(f"agent : {agent_path} (its {args.skill} reads {params_path}, its behaviour {behaviour_path})")
+    Path(written[0]).unlink()
+    print(f"agent : {agent_path} (its {args.skill} reads {written[1]}, its behaviour {behaviour_path})")
     return 0
 
 

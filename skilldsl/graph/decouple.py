@@ -282,10 +282,11 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
 
 
 def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, params: str | Path | None = None,
-                   allow=(), comment: str | None = None) -> tuple[Path, Path]:
+                   allow=(), comment: str | None = None, origin: str | None = None) -> tuple[Path, Path]:
     """Write a copy of the agent as `out_agent` whose BEHAVIOUR reads `values` (threshold ->
     number) from its own behaviour file (`params`, default beside out_agent:
     behaviour_NAME.toml), the role -> skill table copied from the agent's behaviour file.
+    `origin` says in the file's header where the values come from (default: "from agent NAME").
     Both files or neither; never onto a file the agent reads. Returns (agent file, behaviour
     file); raises ValueError or OSError."""
     import tomllib
@@ -309,7 +310,7 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
     roles = old.get("skills", {}) if isinstance(old.get("skills"), dict) else {}
     name = old["behaviour"] if isinstance(old.get("behaviour"), str) else str(ref.name)
     body = format_toml({k: float(v) for k, v in dict(values).items()},
-                       f"{name} for agent {out.stem}: thresholds tuned under time-to-score (from agent {agent.name})")
+                       f"{name} for agent {out.stem}: thresholds tuned under time-to-score ({origin or f'from agent {agent.name}'})")
     head, _, rest = body.partition("[params]")
     text = (head + f'behaviour = "{name}"\n\n[params]' + rest + "\n[skills]\n"
             + "".join(f'{k} = "{v}"\n' for k, v in roles.items() if isinstance(v, str)))
