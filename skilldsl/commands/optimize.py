@@ -14,7 +14,8 @@ DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3}
 EVAL_TIMEOUT = 60.0          # = skilldsl.optimize.harness.EVAL_TIMEOUT (not imported: numpy stays unloaded for lint)
 REEVAL_RUNS = 10             # = skilldsl.optimize.harness.REEVAL_RUNS (likewise)
 TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_back_stop "
-              "(3 s back, then it must stop) | walk_side | "
+              "(3 s back, then it must stop) | walk_side | walk_front_interleaved (metres forward in "
+              "four walks split by stops and turns, 3 m a fall) | "
               "turn (deg/s) | kick (ball metres) | time_to_score (with an .agent file: the skill node "
               "optimised inside the agent, fitness minus the seconds to score)")
 
@@ -33,7 +34,8 @@ def _add_task_args(p, params_help="parameter file (TOML or UT tab form): startin
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
     p.add_argument("--fall-cost", type=positive(allow_zero=True), default=0.0, metavar="M",
                    help="walk_front / walk_back: metres a run that falls loses besides the time its get-up "
-                        "takes (default 0, the paper's metric)")
+                        "takes (default 0, the paper's metric); walk_front_interleaved: metres each fall loses "
+                        "(default 3)")
 
 
 def _add_exec_args(p):
@@ -137,9 +139,9 @@ def _load_task(args):
         return None, fail("--thresholds needs an .agent file (they are its behaviour's)")
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
-    if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back")):
-        return None, fail("--fall-cost applies to the walk_front and walk_back tasks only (walk_back_stop, walk_side and turn "
-                          "have their own fall cost; time_to_score pays falls in time)")
+    if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back", "walk_front_interleaved")):
+        return None, fail("--fall-cost applies to the walk_front, walk_back and walk_front_interleaved tasks only "
+                          "(walk_back_stop, walk_side and turn have their own fall cost; time_to_score pays falls in time)")
     if is_agent or args.task == "time_to_score":
         if not is_agent:
             return None, fail(f"--task time_to_score needs an .agent file, not {args.skillfile}")

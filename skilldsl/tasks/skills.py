@@ -1,4 +1,5 @@
-"""Tasks that run skills on the simulated robot: walk_front, walk_back, walk_back_stop, walk_side, turn, kick.
+"""Tasks that run skills on the simulated robot: walk_front, walk_back, walk_back_stop, walk_side,
+walk_front_interleaved, turn, kick.
 
     task, diags = make_task("walk_front", "library/skills/walk.skill", "WalkFront_S")
     space = task.space()                       # the skill's parameters (defaults = the seed)
@@ -313,6 +314,58 @@ class Turn(_Stops, SkillTask):
         return self.towards_side(res.turn_deg / res.measured_seconds if res.measured_seconds > 0 else 0.0)
 
 
+class WalkFrontInterleaved(WalkFront):
+    """Metres forward along the starting heading while the walk is interleaved with stops and
+    turns, as a behaviour plays it (the paper's game log, Section 4: "WalkFront, WalkFront,
+    Turn(R), ..."): from Stand, four walks of WALK_PASSES passes, each left into SETTLE_S of Stand;
+    between the first and second a pass of Turn_R, between the second and third a pass of Turn_L
+    (each with its settling Stand), the last two walks split by a stop alone. The two turns
+    cancel, so a walk that twists when it stops loses the cosine of its heading. Each fall, in any
+    skill, costs `fall_cost` metres (default FALL_COST) besides the time its get-up takes. A
+    scripted, low-noise stand-in for the agent's context at the cost of a 15 s walk: the walk
+    must start from a settled Stand, stop and hand over to the turns; docs/optimize.md."""
+
+    name = "walk_front_interleaved"
+    WALK_PASSES = 6              # 1.92 s of a 4 x 80 ms walk: about a walk of A0's time-to-score trials
+    SETTLE_S = 1.0               # s of Stand between skills: A0's settle_s
+    TURN_PASSES = 2              # about a turn of A5's trials (0.4 s an entry); one pass from Stand moves 43 degrees
+    FALL_COST = 3.0              # m a fall: more than the whole plan's walking gains at 0.3 m/s
+    heading_limit_deg = None     # the plan turns; a walk that twists loses the cosine of its heading instead
+    support = SUPPORT_FILES + ("turn.skill",)
+
+    @property
+    def fall_cost(self) -> float:
+        given = self.opts.get("fall_cost")
+        return self.FALL_COST if given is None else float(given)
+
+    def score(self, res):
+        return res.forward_m - self.fall_cost * len(res.falls)
+
+    @staticmethod
+    def _pass_s(skill) -> float:
+        return float(sum(k.wait for k in skill.keyframes))
+
+    def plan(self) -> list:
+        w = self._world()
+        walk = self.WALK_PASSES * self._pass_s(w.template.compile(self.env(self.space().mapping(self.space().defaults))))
+        turn_r = self.TURN_PASSES * self._pass_s(w.fixed["Turn_R"])
+        turn_l = self.TURN_PASSES * self._pass_s(w.fixed["Turn_L"])
+        st = ("Stand", self.SETTLE_S)
+        return [("Stand", self.stand_seconds),
+                (self.skill, walk), st, ("Turn_R", turn_r), st,
+                (self.skill, walk), st, ("Turn_L", turn_l), st,
+                (self.skill, walk), st,
+                (self.skill, walk), st]
+
+    def _measured(self) -> dict:
+        return {"measure_from": 1, "measure_to": None}
+
+    def extra_summary(self, mean):
+        walking = 4 * self.WALK_PASSES * self._pass_s(self._world().template.compile(
+            self.env(self.space().mapping(self.space().defaults))))
+        return {"speed_mps": mean / walking}
+
+
 class Kick(SkillTask):
     """Ball displacement along the kick direction (+x, the way the robot faces), the robot
     starting in Stand behind the ball, the ball in front of the kicking foot (…_R: right foot).
@@ -347,6 +400,7 @@ class Kick(SkillTask):
 
 TASKS: dict[str, type[SkillTask]] = {"walk_front": WalkFront, "walk_back": WalkBack,
                                      "walk_back_stop": WalkBackStop, "walk_side": WalkSide,
+                                     "walk_front_interleaved": WalkFrontInterleaved,
                                      "turn": Turn, "kick": Kick}
 
 
@@ -359,4 +413,5 @@ def make_task(name: str, skill_file, skill: str, **kw):
     return TASKS[name].load(skill_file, skill, **kw)
 
 
-__all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkBackStop", "WalkSide", "Turn", "Kick", "TASKS", "make_task"]
+__all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkBackStop", "WalkSide", "WalkFrontInterleaved", "Turn", "Kick",
+           "TASKS", "make_task"]

@@ -45,7 +45,7 @@ def test_other_tasks_refuse_it(tmp_path, capsys, extra):
     rc = main(["optimize", path, *opts, "--fall-cost", "3", "--budget", "4", "--popsize", "2", "--avg", "1",
                "--workers", "1", "--quiet", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
-    assert rc == 2 and "--fall-cost applies to the walk_front and walk_back tasks only" in err
+    assert rc == 2 and "--fall-cost applies to the walk_front, walk_back and walk_front_interleaved tasks only" in err
     assert not (tmp_path / "o").exists()
 
 

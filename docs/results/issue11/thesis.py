@@ -8,7 +8,9 @@ at the same budget, over the same trials.
 --iso is the isolated run's folder (its best_params.toml); --a1 the progression's A1 agent.
 Writes A0iso.agent (the library's A0 with the isolated walk) into --out, scores it and A1 with
 `skilldsl score` on the same seeds (trial i has seed --seed + i), and prints both and their
-paired difference; thesis.json in --out has the figures.
+paired difference; thesis.json in --out has the figures. `--name A0int --task
+walk_front_interleaved` does the same for a walk optimised on another task (the agent
+A0int.agent, score-A0int/, thesis-A0int.json).
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--name", default="A0iso", help="the agent's name (default A0iso)")
+    ap.add_argument("--task", default="walk_front", help="the task the --iso run optimised (default walk_front)")
     a = ap.parse_args(argv)
     from skilldsl.graph.decouple import with_params
     from skilldsl.lang.paramfile import read_params
@@ -52,12 +56,15 @@ def main(argv=None):
     values, diags = read_params(Path(a.iso) / "best_params.toml")
     if any(d.severity == "error" for d in diags):
         sys.exit(f"{a.iso}/best_params.toml: " + "; ".join(d.message for d in diags))
-    iso_agent = out / "A0iso.agent"
+    iso_agent = out / f"{a.name}.agent"
     if not iso_agent.exists():
-        with_params(library_path("agents", "A0.agent"), "WalkFront_S", values, iso_agent,
-                    note=f"WalkFront_S optimised alone (walk_front task): {a.iso}",
-                    comment=f"# A0 with the WalkFront_S optimised on its own (walk_front), from {a.iso}")
-    res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / "score-A0iso"),
+        # A0iso keeps the name it always had; any other name gets its own parameter file, so two
+        # agents written into one --out never share (and overwrite) walk_front_s.toml
+        own = None if a.name == "A0iso" else out / f"{a.name}_walk_front_s.toml"
+        with_params(library_path("agents", "A0.agent"), "WalkFront_S", values, iso_agent, params=own,
+                    note=f"WalkFront_S optimised alone ({a.task} task): {a.iso}",
+                    comment=f"A0 with the WalkFront_S optimised on its own ({a.task}), from {a.iso}")
+    res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / f"score-{a.name}"),
            "a1": _score(Path(a.a1), a.runs, a.seed, a.workers, out / "score-A1")}
     diff = paired(res["iso"]["times"], res["a1"]["times"]) or {"mean": float("nan"), "stderr": float("nan"), "n": 0}
     mean, se = diff["mean"], diff["stderr"]
@@ -68,11 +75,11 @@ def main(argv=None):
         rows[k]["command"] = res[k]["command"]
         print(f"{k:4s}: {s['mean_s']:.1f} ± {s['stderr_s']:.1f} s, median {s['median_s']:.1f}, "
               f"goals {s['goals']}/{s['runs']}, falls {s['falls']}")
-    print(f"A0iso - A1, paired over {diff['n']} seeds: {mean:+.1f} ± {se:.1f} s "
-          f"({'A1' if mean > 0 else 'A0iso'} faster)")
-    doc = {"iso_run": a.iso, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed, "agents": rows,
-           "paired_difference_s": diff}
-    atomic_write(out / "thesis.json", json.dumps(doc, indent=1))
+    print(f"{a.name} - A1, paired over {diff['n']} seeds: {mean:+.1f} ± {se:.1f} s "
+          f"({'A1' if mean > 0 else a.name} faster)")
+    doc = {"iso_run": a.iso, "iso_task": a.task, "name": a.name, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed,
+           "agents": rows, "paired_difference_s": diff}
+    atomic_write(out / ("thesis.json" if a.name == "A0iso" else f"thesis-{a.name}.json"), json.dumps(doc, indent=1))
 
 
 if __name__ == "__main__":
