@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 from skilldsl.files import atomic_write
-from table3 import paired            # this folder's Table 3 script (run as a script, its folder is on sys.path)
+from table3 import _kept, paired     # this folder's Table 3 script (run as a script, its folder is on sys.path)
 
 
 def _score(agent: Path, runs: int, seed: int, workers: int, out: Path) -> dict:
@@ -30,11 +30,25 @@ def _score(agent: Path, runs: int, seed: int, workers: int, out: Path) -> dict:
            "--workers", str(workers), "--out", str(out), "--quiet"]
     if (out / "summary.json").exists():
         cmd.append("--resume")
-    subprocess.run(cmd, check=True)
+    if subprocess.run(cmd).returncode != 0:
+        sys.exit(f"thesis.py: scoring {agent} into {out} failed (its message above); with --a1-kept DIR the A1 "
+                 "half pairs against a kept score instead of scoring A1")
     trials = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line.strip()]
     return {"command": " ".join(cmd[1:]).replace("-m skilldsl", "skilldsl", 1),
             "summary": json.loads((out / "summary.json").read_text()),
             "times": {int(t["seed"]): float(t["time_s"]) for t in trials}}
+
+
+def _a1(a, out: Path) -> dict:
+    """A1's half: scored into out/score-A1, or with --a1-kept the kept score (the same runs and seeds)."""
+    if not a.a1_kept:
+        return _score(Path(a.a1), a.runs, a.seed, a.workers, out / "score-A1")
+    got = _kept(Path(a.a1_kept), a.a1, a.runs, a.seed, any_digest=True)
+    if got is None:
+        sys.exit(f"thesis.py: {a.a1_kept} holds no kept score of --runs {a.runs} --seed {a.seed} "
+                 "(summary.json and trials.csv, written by keep.py)")
+    summary, times = got
+    return {"command": f"kept in {a.a1_kept}", "summary": summary, "times": times}
 
 
 def main(argv=None):
@@ -47,6 +61,8 @@ def main(argv=None):
     ap.add_argument("--out", required=True)
     ap.add_argument("--name", default="A0iso", help="the agent's name (default A0iso)")
     ap.add_argument("--task", default="walk_front", help="the task the --iso run optimised (default walk_front)")
+    ap.add_argument("--a1-kept", metavar="DIR", help="pair against A1's score kept by keep.py in DIR (summary.json, "
+                    "trials.csv; its agent files may have changed since) instead of scoring --a1")
     a = ap.parse_args(argv)
     from skilldsl.graph.decouple import with_params
     from skilldsl.lang.paramfile import read_params
@@ -65,7 +81,7 @@ def main(argv=None):
                     note=f"WalkFront_S optimised alone ({a.task} task): {a.iso}",
                     comment=f"A0 with the WalkFront_S optimised on its own ({a.task}), from {a.iso}")
     res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / f"score-{a.name}"),
-           "a1": _score(Path(a.a1), a.runs, a.seed, a.workers, out / "score-A1")}
+           "a1": _a1(a, out)}
     diff = paired(res["iso"]["times"], res["a1"]["times"]) or {"mean": float("nan"), "stderr": float("nan"), "n": 0}
     mean, se = diff["mean"], diff["stderr"]
     rows = {}
