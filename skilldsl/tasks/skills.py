@@ -345,9 +345,18 @@ class WalkFrontInterleaved(WalkFront):
     def _pass_s(skill) -> float:
         return float(sum(k.wait for k in skill.keyframes))
 
+    def _walk_s(self) -> float:
+        """One walk of the plan: WALK_PASSES passes of the skill at its starting values (the
+        waits of walk.skill are not PARAMs), computed once per worker."""
+        if getattr(self, "_walk_cache", None) is None:
+            sp = self.space()
+            self._walk_cache = self.WALK_PASSES * self._pass_s(self._world().template.compile(
+                self.env(sp.mapping(sp.defaults))))
+        return self._walk_cache
+
     def plan(self) -> list:
         w = self._world()
-        walk = self.WALK_PASSES * self._pass_s(w.template.compile(self.env(self.space().mapping(self.space().defaults))))
+        walk = self._walk_s()
         turn_r = self.TURN_PASSES * self._pass_s(w.fixed["Turn_R"])
         turn_l = self.TURN_PASSES * self._pass_s(w.fixed["Turn_L"])
         st = ("Stand", self.SETTLE_S)
@@ -361,9 +370,7 @@ class WalkFrontInterleaved(WalkFront):
         return {"measure_from": 1, "measure_to": None}
 
     def extra_summary(self, mean):
-        walking = 4 * self.WALK_PASSES * self._pass_s(self._world().template.compile(
-            self.env(self.space().mapping(self.space().defaults))))
-        return {"speed_mps": mean / walking}
+        return {"speed_mps": mean / (4 * self._walk_s())}     # metres a second of walking
 
 
 class Kick(SkillTask):
