@@ -297,13 +297,16 @@ def _write_agent(args, summary) -> int:
     from ..files import OutputRefused
     from ..graph.decouple import with_behaviour, with_params
     thresholds = _thresholds(args)
+    comment = _agent_comment(args, summary)
     try:
         if args.skill == "behaviour":
-            agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent)
+            agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent,
+                                                     comment=comment)
         elif thresholds:
-            return _write_agent_with_thresholds(args, summary, thresholds)
+            return _write_agent_with_thresholds(args, summary, thresholds, comment)
         else:
-            agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent)
+            agent_path, params_path = with_params(args.skillfile, args.skill, summary["params"], args.out_agent,
+                                                  comment=comment)
     except (OSError, ValueError, OutputRefused) as e:
         return fail(str(e))
     what = "behaviour" if args.skill == "behaviour" else args.skill
@@ -311,12 +314,27 @@ def _write_agent(args, summary) -> int:
     return 0
 
 
+def _agent_comment(args, summary) -> str:
+    """The new agent's leading comment: where it comes from (the source agent's own comment
+    described the source, not this answer)."""
+    what = "its behaviour's thresholds" if args.skill == "behaviour" else args.skill
+    if _thresholds(args):
+        what += f" and the thresholds {', '.join(_thresholds(args))}"
+    fin = summary.get("final") or {}
+    lines = [f"Agent {Path(args.out_agent).stem}: {args.skillfile} with {what} optimised inside it under time to score:",
+             f"  {_command_line(args)}"]
+    if fin.get("mean") is not None:
+        lines.append(f"The answer's re-evaluation: fitness {fin['mean']:.4g} +- {fin.get('stderr') or 0.0:.2g} "
+                     f"over {fin.get('runs', '?')} trials (minus the seconds to score). Verdict: {summary.get('verdict', '?')}")
+    return "\n".join(lines)
+
+
 def _thresholds(args) -> tuple[str, ...]:
     """The behaviour thresholds `--thresholds a,b` names (none without the option)."""
     return tuple(t.strip() for t in (getattr(args, "thresholds", "") or "").split(",") if t.strip())
 
 
-def _write_agent_with_thresholds(args, summary, thresholds) -> int:
+def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int:
     """A skill optimised with some thresholds: the node's parameter file, a behaviour file (the
     agent's own thresholds with the new values) and the agent reading both. The node's file and
     an intermediate agent are written first, then the behaviour's and the agent; the
@@ -332,7 +350,8 @@ def _write_agent_with_thresholds(args, summary, thresholds) -> int:
     try:
         written += with_params(args.skillfile, args.skill, own, out.with_name(f"{out.stem}_skill.agent"))
         agent_path, behaviour_path = with_behaviour(
-            written[0], thr, out, origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}")
+            written[0], thr, out, origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}",
+            comment=comment)
     except (OSError, ValueError, OutputRefused) as e:
         for f in written:
             Path(f).unlink(missing_ok=True)

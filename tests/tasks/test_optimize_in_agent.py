@@ -56,6 +56,15 @@ def test_optimize_an_agent_node_writes_the_next_agent(tmp_path, capsys):
     assert s["task"] == "time_to_score" and s["task_config"]["skill"] == "WalkFront_S"
     g = load_agent(tmp_path / "A1.agent")
     assert g.nodes["WalkFront_S"].params == pytest.approx(s["params"])
+    # its leading comment says where it comes from, not what the source agent was
+    head = (tmp_path / "A1.agent").read_text().split("AGENT", 1)[0]
+    assert head.startswith(f"# Agent A1: {A0} with WalkFront_S optimised inside it under time to score")
+    assert "skilldsl optimize" in head and "--out-agent" in head and "Verdict:" in head
+    assert "the seed agent" not in head.lower()          # A0.agent's own comment is gone
+
+
+def _head_of(path):
+    return path.read_text().split("AGENT", 1)[0]
 
 
 def test_agent_options_are_checked(tmp_path, capsys):
@@ -82,6 +91,7 @@ def test_optimize_the_behaviour_writes_an_agent_with_its_own_behaviour_file(tmp_
     assert spec.values["approach_dist"] == pytest.approx(s["params"]["approach_dist"])
     assert spec.skills == load_behaviour(None, list(g.nodes))[0].skills
     assert (out / "command.txt").read_text().count("--behaviour") >= 1
+    assert _head_of(tmp_path / "A5.agent").startswith(f"# Agent A5: {A0} with its behaviour's thresholds optimised")
 
 
 def test_behaviour_needs_an_agent_and_excludes_skill(tmp_path, capsys):
@@ -149,6 +159,7 @@ def test_optimize_a_node_with_thresholds_writes_both_files_and_the_agent(tmp_pat
     assert spec.values["settle_s"] == pytest.approx(s["params"]["settle_s"])
     assert spec.values["approach_dist"] == load_behaviour(None, list(g.nodes))[0].values["approach_dist"]
     assert "(from agent A1_skill)" not in g.behaviour.path.read_text()
+    assert _head_of(tmp_path / "A1.agent").startswith(f"# Agent A1: {A0} with WalkFront_S and the thresholds settle_s")
     assert main(["optimize", "library/skills/walk.skill", "--skill", "WalkFront_S", "--thresholds", "settle_s",
                  "--out", str(tmp_path / "r2")]) != 0
     assert "--thresholds needs an .agent" in capsys.readouterr().err
