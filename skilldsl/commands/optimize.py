@@ -429,7 +429,7 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from ..optimize import RunError
+    from ..optimize import Interrupted, RunError
     from ..optimize.compare import compare_algorithms, parse_configs
     task, code = _load_task(args)
     if task is None:
@@ -454,9 +454,9 @@ def cmd_compare(args) -> int:
                                      avg=args.avg, configs=configs, quiet=args.quiet)
     except RunError as e:
         return fail(str(e))
-    except KeyboardInterrupt:
-        print(f"interrupted; finished runs are kept in {args.out}/ and are reused when you run the same command again",
-              file=sys.stderr)
+    except (KeyboardInterrupt, Interrupted):       # the harness turns Ctrl-C / SIGTERM into Interrupted
+        print(f"interrupted; finished runs are kept in {args.out}/ and are reused when you run the same command "
+              f"again (the interrupted one resumes from its checkpoint)", file=sys.stderr)
         return 130
     for row in res["algorithms"]:
         print(f"{row['algo']:>4}: {row['mean']:.3f} ± {row['stderr']:.3f} {task.unit} over {row['reps']} repetition(s) "

@@ -67,3 +67,36 @@ def test_compare_algorithms_draws_figures(tmp_path, capsys):
     mtime = (out / "cma" / "rep0" / "summary.json").stat().st_mtime
     assert main(argv) == 0                                      # finished runs are reused
     assert (out / "cma" / "rep0" / "summary.json").stat().st_mtime == mtime
+
+
+def test_compare_algorithms_stopped_by_sigterm_keeps_its_runs_and_resumes(tmp_path):
+    """SIGTERM (as Ctrl-C) in the middle of a comparison: exit 130 with a message, no traceback
+    (the harness turns the interrupt into Interrupted, which the command must catch), the
+    interrupted run's checkpoint kept; the same command again finishes from it."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+    out = tmp_path / "cmp"
+    argv = [sys.executable, "-m", "skilldsl", "compare-algorithms", KICK, "--skill", "Kick_L", "--task", "kick",
+            "--budget", "160", "--reps", "1", "--popsize", "4", "--avg", "1", "--algos", "cma", "--workers", "1",
+            "--out", str(out)]
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2]))
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         env=env)
+    ck = out / "cma" / "rep0" / "checkpoint.json"
+    t0 = time.time()
+    while time.time() - t0 < 120 and not ck.exists():
+        time.sleep(0.2)
+    time.sleep(1.0)
+    os.killpg(p.pid, signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and "interrupted; finished runs are kept" in err, err
+    assert ck.exists() and not (out / "results.json").exists()
+    done = subprocess.run(argv + ["--quiet"], capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    r = json.loads((out / "results.json").read_text())
+    assert r["algorithms"][0]["algo"] == "cma" and r["algorithms"][0]["reps"] == 1
