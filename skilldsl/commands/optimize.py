@@ -139,9 +139,13 @@ def _load_task(args):
         return None, fail("--thresholds needs an .agent file (they are its behaviour's)")
     if getattr(args, "cap", None) is not None and not is_agent:
         return None, fail("--cap applies to an agent's time_to_score only")
-    if args.fall_cost and (is_agent or args.task not in ("walk_front", "walk_back", "walk_front_interleaved")):
-        return None, fail("--fall-cost applies to the walk_front, walk_back and walk_front_interleaved tasks only "
-                          "(walk_back_stop, walk_side and turn have their own fall cost; time_to_score pays falls in time)")
+    if args.fall_cost:
+        from ..tasks.skills import TASKS
+        takes = [n for n, c in TASKS.items() if c.fall_cost_option]
+        if is_agent or args.task not in takes:
+            return None, fail(f"--fall-cost applies to the {', '.join(takes[:-1])} and {takes[-1]} tasks only "
+                              "(walk_back_stop, walk_side and turn have their own fall cost; time_to_score pays "
+                              "falls in time)")
     if is_agent or args.task == "time_to_score":
         if not is_agent:
             return None, fail(f"--task time_to_score needs an .agent file, not {args.skillfile}")
@@ -318,8 +322,9 @@ def _agent_comment(args, summary) -> str:
     """The new agent's leading comment: where it comes from (the source agent's own comment
     described the source, not this answer)."""
     what = "its behaviour's thresholds" if args.skill == "behaviour" else args.skill
-    if _thresholds(args):
-        what += f" and the thresholds {', '.join(_thresholds(args))}"
+    thresholds = _thresholds(args)
+    if thresholds:
+        what += f" and the thresholds {', '.join(thresholds)}"
     fin = summary.get("final") or {}
     lines = [f"Agent {Path(args.out_agent).stem}: {args.skillfile} with {what} optimised inside it under time to score:",
              f"  {_command_line(args)}"]

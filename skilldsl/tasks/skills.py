@@ -44,6 +44,7 @@ class SkillTask(Task):
     after: tuple = ()           # plan entries after it (not measured; falls there count)
     support = SUPPORT_FILES     # library files the plan's other skills come from
     recover = True
+    fall_cost_option = False    # takes --fall-cost (opts["fall_cost"])
 
     def __init__(self, files: dict[str, str], skill: str, *, robot_type: int = 0, noise: bool = True,
                  base_values: dict | None = None, seconds: float | None = None, **opts):
@@ -220,6 +221,7 @@ class WalkFront(SkillTask):
 
     name = "walk_front"
     unit = "m"
+    fall_cost_option = True
     penalty = -2.0
     heading_limit_deg = 45.0     # the verdict calls an answer that turns more than this "veers"
 
@@ -258,6 +260,7 @@ class _Stops:
     after = (("Stand", 2.0), ("WalkFront_S", 2.0))
     support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 0.0
+    fall_cost_option = False     # FALL_COST is the task's own
 
     def gain(self, res) -> float:
         raise NotImplementedError
@@ -318,8 +321,8 @@ class WalkFrontInterleaved(WalkFront):
     """Metres forward along the starting heading while the walk is interleaved with stops and
     turns, as a behaviour plays it (the paper's game log, Section 4: "WalkFront, WalkFront,
     Turn(R), ..."): from Stand, four walks of WALK_PASSES passes, each left into SETTLE_S of Stand;
-    between the first and second a pass of Turn_R, between the second and third a pass of Turn_L
-    (each with its settling Stand), the last two walks split by a stop alone. The two turns
+    between the first and second TURN_PASSES passes of Turn_R, between the second and third as
+    many of Turn_L (each with its settling Stand), the last two walks split by a stop alone. The two turns
     cancel, so a walk that twists when it stops loses the cosine of its heading. Each fall, in any
     skill, costs `fall_cost` metres (default FALL_COST) besides the time its get-up takes. A
     scripted, low-noise stand-in for the agent's context at the cost of a 15 s walk: the walk

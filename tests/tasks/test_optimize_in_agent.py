@@ -57,7 +57,7 @@ def test_optimize_an_agent_node_writes_the_next_agent(tmp_path, capsys):
     g = load_agent(tmp_path / "A1.agent")
     assert g.nodes["WalkFront_S"].params == pytest.approx(s["params"])
     # its leading comment says where it comes from, not what the source agent was
-    head = (tmp_path / "A1.agent").read_text().split("AGENT", 1)[0]
+    head = _head_of(tmp_path / "A1.agent")
     assert head.startswith(f"# Agent A1: {A0} with WalkFront_S optimised inside it under time to score")
     assert "skilldsl optimize" in head and "--out-agent" in head and "Verdict:" in head
     assert "the seed agent" not in head.lower()          # A0.agent's own comment is gone
