@@ -15,6 +15,9 @@ class EvalError(Exception):
         super().__init__(message)
         self.span = span
 
+    def __reduce__(self):         # picklable (a worker process or a Dask worker hands it back)
+        return (type(self), (str(self), self.span))
+
 
 class UnboundParameter(EvalError):
     """A parameter with no value in the environment an expression is evaluated in."""
@@ -22,6 +25,9 @@ class UnboundParameter(EvalError):
     def __init__(self, name: str, span: Span | None):
         super().__init__(f"parameter ${name} has no value", span)
         self.name = name
+
+    def __reduce__(self):
+        return (type(self), (self.name, self.span))
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,9 @@ class RenderError(Exception):
         super().__init__(diagnostic.message)
         self.diagnostic = diagnostic
 
+    def __reduce__(self):
+        return (type(self), (self.diagnostic,))
+
 
 @lru_cache(maxsize=1)
 def _env():

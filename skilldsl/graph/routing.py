@@ -22,6 +22,9 @@ class NoRoute(LookupError):
         super().__init__(diagnostic.message)
         self.diagnostic = diagnostic
 
+    def __reduce__(self):         # picklable: a worker process hands it back
+        return (type(self), (self.diagnostic,))
+
 
 def find_route(agent: AgentGraph, current: str, wanted: str) -> tuple[list[str] | None, list[Diagnostic]]:
     """The shortest legal skill sequence from `current` to `wanted` (both included), or

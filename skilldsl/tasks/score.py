@@ -221,6 +221,9 @@ class ScoreSetupError(ValueError):
         super().__init__("; ".join(d.message for d in diagnostics if d.severity == "error"))
         self.diagnostics = diagnostics
 
+    def __reduce__(self):         # picklable: raised in a worker process, it must reach the caller
+        return (type(self), (self.diagnostics,))  # (unpicklable, a multiprocessing.Pool hangs)
+
 
 def load_scoring(agent_path: str, *, truth: bool = False, robot_type: int = 0, noise: bool = True):
     """(agent, behaviour factory seed -> behaviour, kick skill names) for `agent_path`, checked

@@ -50,6 +50,11 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     args = {"agent": a.agent, "over": json.loads(a.overrides)}
+    from skilldsl.tasks.score import ScoreSetupError, _scoring
+    try:
+        _scoring(a.agent, False)              # a broken agent is reported here, not by every worker
+    except ScoreSetupError as e:
+        raise SystemExit(f"{a.agent}: {e}")
     with Pool(a.workers, initializer=_init, initargs=(args,)) as pool:
         rs = pool.map(_one, seeds_of(a.seeds), chunksize=1)
     t = np.array([r[2] for r in rs])
