@@ -9,6 +9,8 @@ import importlib
 import signal
 import sys
 
+from . import interrupts
+
 # Each entry: a module under skilldsl.commands exposing register(subparsers).
 COMMAND_MODULES = [
     "lang",       # lint, params, compile, fmt
@@ -51,7 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    previous = _stop_on_sigterm()
+    interrupts.clear()
+    previous = _stop_on_signals()
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
@@ -60,23 +63,30 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         return 0
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        interrupts.clear()
 
 
-def _sigterm(signum, frame):
+def _stop(signum, frame):
+    interrupts.request()        # remembered: a KeyboardInterrupt raised inside a finaliser is lost
     raise KeyboardInterrupt
 
 
-def _stop_on_sigterm():
+def _stop_on_signals() -> dict:
     """SIGTERM (`kill`, a batch scheduler's preemption, a container's stop) stops a command as
     Ctrl-C does: what finished is kept and the resume command printed, instead of dying with the
-    signal. Returns the previous handler (None where one cannot be installed: not the main
-    thread)."""
-    try:
-        return signal.signal(signal.SIGTERM, _sigterm)
-    except ValueError:
-        return None
+    signal. Both also set skilldsl.interrupts' flag, which the long loops check. Returns the
+    previous handlers (none where they cannot be installed: not the main thread)."""
+    previous = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signum == signal.SIGINT and signal.getsignal(signum) is not signal.default_int_handler:
+            continue            # Ctrl-C ignored (a background job) or handled by an embedding program
+        try:
+            previous[signum] = signal.signal(signum, _stop)
+        except ValueError:
+            pass
+    return previous
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,6 +24,7 @@ import sys
 import time
 from pathlib import Path
 
+from .. import interrupts
 from .argtypes import SEED, positive, whole
 from .report import fail, use_color
 
@@ -545,6 +546,7 @@ def _run_trials(args, agent, folder: RunFolder, todo: list[int], done: dict) -> 
                     futures[f] = s
                     if f.done():               # the serial executor: it ran at submit time
                         collect(f)
+                    interrupts.check()
                 for f in [f for f in futures if f.done()]:
                     collect(f)
                 pending = {f for f in futures if f not in collected}
@@ -552,6 +554,7 @@ def _run_trials(args, agent, folder: RunFolder, todo: list[int], done: dict) -> 
                     finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
                     for f in sorted(finished, key=lambda f: futures[f]):
                         collect(f)
+                    interrupts.check()     # a Ctrl-C / SIGTERM whose KeyboardInterrupt Python dropped
                 if failure is not None:
                     for f in pending:
                         f.cancel()

@@ -47,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
 from ..params import ParamSpace
 from . import checkpoint as ckpt
 from .algorithms import make_algorithm
@@ -303,11 +304,13 @@ def dispatch(task, jobs: list, handle: ExecutorHandle, *, done: dict | None = No
             futures[fut] = c
             if fut.done():  # serial executor: report as we go
                 _collect(fut, c, results, on_result)
+            interrupts.check()      # a Ctrl-C / SIGTERM whose KeyboardInterrupt Python dropped
         pending = {f for f in futures if not f.done()}
         while pending:
             finished, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
             for f in finished:
                 _collect(f, futures[f], results, on_result)
+            interrupts.check()
     except KeyboardInterrupt:
         _salvage(futures, results, cancel_rest=True)
         raise _Partial(results) from None
@@ -761,6 +764,7 @@ class SearchPhase:
         if st["evals"]:
             rep.advance([None] * st["evals"])
         while st["gen"] < self.generations:
+            interrupts.check()          # between generations: the checkpoint of the last one stands
             g = st["gen"]
             xs = algorithm.ask()
             if len(xs) != popsize:

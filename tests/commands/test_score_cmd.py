@@ -363,3 +363,35 @@ def test_ctrl_c_keeps_finished_trials_and_says_how_to_resume(tmp_path):
     assert main(resume.split()[1:3] + ["--runs", str(len(kept) + 1), "--cap", "20", "--out", str(out),
                                      "--workers", "1", "--quiet", "--resume"]) == 0
     assert [t.seed for t in cmd.read_trials(out / "trials.jsonl")[0]] == list(range(len(kept) + 1))
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")   # the dropped Ctrl-C
+def test_a_ctrl_c_that_python_dropped_still_stops_the_run(tmp_path, capsys, monkeypatch, fixed_digest):
+    """Ctrl-C while Python runs a weakref callback loses its KeyboardInterrupt ("Exception
+    ignored"); the remembered stop still ends the run after that trial: exit 130, the trials
+    that finished kept, the resume command printed."""
+    import signal
+    import weakref
+
+    from skilldsl import interrupts
+    from skilldsl.cli import _stop
+    calls = []
+
+    def fake(agent_path, seed, **kw):
+        calls.append(seed)
+        if len(calls) == 2:
+            class Obj:
+                pass
+            o = Obj()
+            ref = weakref.ref(o, lambda _: _stop(signal.SIGINT, None))
+            del o                                                  # the callback's exception is lost
+            assert ref() is None and interrupts.requested()
+        return trial(seed)
+    monkeypatch.setattr(score_mod, "score_trial", fake)
+    out = tmp_path / "s"
+    rc = main(["score", str(A0), "--runs", "6", "--workers", "1", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 130 and "interrupted: 2 of 6 trials are kept" in err and "--resume" in err, err
+    assert calls == [0, 1]
+    assert [json.loads(line)["seed"] for line in (out / "trials.jsonl").read_text().splitlines()] == [0, 1]
+    assert not interrupts.requested()                  # cleared when the command ends

@@ -84,6 +84,57 @@ def test_ctrl_c_then_resume_equals_uninterrupted(tmp_path, algo):
     assert len([r for r in _search_records(tmp_path / "r") if r["phase"] == "search"]) == 600
 
 
+def _ctrl_c_in_a_finaliser():
+    """Ctrl-C arriving while Python runs a weakref callback (matplotlib frees its transforms so
+    while the curve is drawn): the handler's KeyboardInterrupt is printed as "Exception ignored"
+    and dropped; only skilldsl.interrupts' flag is left."""
+    import weakref
+
+    from skilldsl.cli import _stop
+
+    class Obj:
+        pass
+    o = Obj()
+    ref = weakref.ref(o, lambda _: _stop(signal.SIGINT, None))
+    del o                                               # runs the callback; its exception is lost
+    assert ref() is None
+
+
+class DroppedCtrlC(NoisyQuadratic):
+    def __init__(self, drop_at: int):
+        super().__init__()
+        self.drop_at = drop_at
+
+    def evaluate(self, values, seed):
+        if self.calls + 1 == self.drop_at:
+            _ctrl_c_in_a_finaliser()
+        return super().evaluate(values, seed)
+
+
+@pytest.fixture
+def no_stop_requested():
+    from skilldsl import interrupts
+    interrupts.clear()
+    yield
+    interrupts.clear()
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")   # the dropped one
+def test_a_ctrl_c_that_python_dropped_still_stops_the_run(tmp_path, no_stop_requested):
+    """The stop is remembered: the dispatch sees it after the evaluation, and the run ends as an
+    interrupted one (checkpoint kept), which resumes to the uninterrupted answer."""
+    from skilldsl import interrupts
+    ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo="cma", workers=1, **KW)
+    task = DroppedCtrlC(drop_at=10 + 3 * 30 + 17)
+    with pytest.raises(Interrupted) as ei:
+        optimize(task, task.space(), algo="cma", workers=1, out=tmp_path / "r", **KW)
+    assert interrupts.requested() and ei.value.result.interrupted
+    assert ei.value.result.summary["generations"] == 3
+    interrupts.clear()
+    resumed = optimize(task, task.space(), algo="cma", workers=1, out=tmp_path / "r", resume=True, **KW)
+    _same(ref, resumed)
+
+
 KILL_SCRIPT = textwrap.dedent("""
     import os, signal, sys
     from skilldsl.optimize import optimize
