@@ -9,9 +9,11 @@ The algorithm's state (pycma's CMAEvolutionStrategy and the baselines) is not st
 is rebuilt deterministically. Every algorithm is a function of its seed and of the fitnesses it
 was told, so the checkpoint keeps the fitness vector told after each generation (`told`) and a
 digest of the candidates each generation asked (`asked`). On resume the harness makes a fresh
-algorithm and replays ask/tell generation by generation, checking every digest: a replay that
-would give other candidates (another pycma or numpy) is refused instead of silently continuing
-on a different run.
+algorithm and replays ask/tell generation by generation, checking every digest. Where the
+replay asks other candidates (another machine's LAPACK signs its eigenvectors otherwise, so pycma
+samples other points of the same distribution), the harness tells the algorithm the candidates
+the run evaluated, from its evaluation log, and records that under `replays`
+(harness.RecordedCandidates); without them the checkpoint is refused.
 
 Checkpoints of older versions (`checkpoint.pkl`, a pickle) are never unpickled: they are refused
 with a message saying why.
@@ -161,6 +163,10 @@ def load(path: Path) -> dict:
         if state.get(k) is not None and not _stats(state[k]):
             raise bad(f"'{k}' must be null or an object with mean and runs")
     _check_selection(state, bad)
+    replays = state.get("replays", [])
+    if not (isinstance(replays, list) and len(replays) <= 1000
+            and all(isinstance(r, dict) and r and all(_num(v) for v in r.values()) for r in replays)):
+        raise bad("replays must be a list of objects of numbers (one per resume that replayed recorded candidates)")
     partial = {}
     for phase, done in state["partial"].items():
         if phase not in ("seed", "search", "select", "final") or not isinstance(done, dict):

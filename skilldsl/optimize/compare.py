@@ -101,7 +101,7 @@ def _previous(out: Path, result: dict) -> dict | None:
             raise ValueError("not an object")
     except (OSError, ValueError) as e:
         raise RunError(f"{path}: cannot read the earlier comparison ({e}); move it away to start afresh") from None
-    for k in ("task", "budget", "reps", "seed"):
+    for k in ("task", "budget", "seed"):      # not reps: more repetitions add to the earlier ones
         if k in prev and prev[k] != result[k]:
             raise RunError(f"{out} holds a comparison with {k} {prev[k]} (this one: {result[k]}); "
                            f"use the same settings to add to it, or choose another --out")
@@ -113,7 +113,9 @@ def compare_algorithms(task, space, *, algos=("cma", "hc", "cem", "ga", "rwg"), 
     """Figure 3: `algos` at one budget over `reps` repetitions, and CMA-ES over `configs`. Running
     again into the same OUT adds to what is there: rows of algorithms and configurations not run
     this time are kept (from results.json and their run folders), so `--algos cma --configs`
-    after a five-algorithm comparison adds Figure 3(b) and leaves 3(a) and 3(c) whole."""
+    after a five-algorithm comparison adds Figure 3(b) and leaves 3(a) and 3(c) whole. A larger
+    `reps` adds repetitions (rep r always has seed `seed + r`, so the earlier ones are reused);
+    every row records its own number of repetitions."""
     from .progress import default_progress
     out = Path(out)
     if isinstance(reps, bool) or not isinstance(reps, int) or reps < 1:
@@ -144,7 +146,8 @@ def compare_algorithms(task, space, *, algos=("cma", "hc", "cem", "ga", "rwg"), 
         curves[a] = cs
     for a in rows:                     # kept from before: their curves from their run folders
         if a not in curves:
-            cs = [_read_curve(out / a / f"rep{r}" / "curve.csv") for r in range(reps)
+            n = int(rows[a].get("reps", reps)) if isinstance(rows[a].get("reps", reps), int) else reps
+            cs = [_read_curve(out / a / f"rep{r}" / "curve.csv") for r in range(n)
                   if (out / a / f"rep{r}" / "curve.csv").exists()]
             if cs:
                 curves[a] = cs
@@ -179,7 +182,9 @@ def fig3a(result, unit: str):
     fig, ax = plt.subplots(figsize=(6, 4))
     x = np.arange(len(rows))
     ax.bar(x, [r["mean"] for r in rows], yerr=[r["stderr"] for r in rows], capsize=5, color="tab:blue", alpha=0.8)
-    ax.set_xticks(x, [f"{r['algo'].upper()}\n{r['popsize']}x{r['avg']}" for r in rows])
+    mixed = len({r.get("reps") for r in rows}) > 1
+    ax.set_xticks(x, [f"{r['algo'].upper()}\n{r['popsize']}x{r['avg']}" + (f"\n{r.get('reps')} reps" if mixed else "")
+                      for r in rows])
     for i, r in enumerate(rows):    # above the error bar's top (or the zero line of a negative bar)
         ax.annotate(f"falls {r['falls']}/{r['runs']}", (i, max(r["mean"] + r["stderr"], 0.0)), ha="center",
                     va="bottom", fontsize=7, xytext=(0, 4), textcoords="offset points")
@@ -189,7 +194,9 @@ def fig3a(result, unit: str):
         ax.axhline(result["seed_fitness"]["mean"], color="gray", ls="--", lw=1, label="seed")
         ax.legend(fontsize=8)
     ax.set_ylabel(f"re-evaluated fitness ({unit})")
-    ax.set_title(f"{result['task']}: {result['budget']} simulations, {result['reps']} repetition(s)")
+    ns = sorted({r.get("reps", result["reps"]) for r in rows}) or [result["reps"]]
+    reps = f"{ns[0]}" if len(ns) == 1 else f"{ns[0]}-{ns[-1]}"
+    ax.set_title(f"{result['task']}: {result['budget']} simulations, {reps} repetition(s)")
     fig.tight_layout()
     return fig
 

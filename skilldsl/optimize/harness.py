@@ -901,20 +901,97 @@ class FinalPhase:
         run.checkpoint()
 
 
-def _rebuild(algo, space, popsize, seed, generations, sigma0, state, finalists: Finalists | None = None):
+class RecordedCandidates:
+    """The candidates each finished generation evaluated, as the run's evaluation log holds them
+    (natural units, mapped back to the unit box), read only when a replay needs them: on another
+    machine pycma can sample other candidates than the machine that started the run (LAPACK builds
+    for other CPUs give eigenvectors other signs; docs/optimize.md). The log's first `nbytes` are
+    the part the checkpoint vouches for; a record that is not finite numbers for every parameter
+    counts as missing, and values are clipped to the box. The log's fitnesses must average to what
+    the checkpoint says each candidate was told (else one of the two was edited: refused)."""
+
+    def __init__(self, path: Path, nbytes: int, space: ParamSpace, generations: int, avg: int, penalty: float):
+        self.path, self.nbytes, self.space, self.generations = Path(path), int(nbytes), space, int(generations)
+        self.avg, self.penalty = int(avg), float(penalty)
+        self._by_gen: dict[int, dict[int, tuple[np.ndarray, dict[int, float]]]] | None = None
+
+    def _load(self) -> dict:
+        by_gen: dict[int, dict[int, tuple[np.ndarray, dict[int, float]]]] = {}
+        try:
+            with open(self.path, "rb") as fh:
+                data = fh.read(self.nbytes)
+        except OSError:
+            return by_gen
+        names = self.space.names
+        for line in data.splitlines():
+            try:
+                r = json.loads(line)
+            except ValueError:
+                continue
+            if not (isinstance(r, dict) and r.get("phase") == "search" and isinstance(r.get("params"), dict)):
+                continue
+            g, c, k, f = r.get("gen"), r.get("cand"), r.get("run"), r.get("fitness")
+            if not (all(isinstance(i, int) and not isinstance(i, bool) for i in (g, c, k)) and 0 <= g < self.generations):
+                continue
+            vals = r["params"]
+            if not all(isinstance(vals.get(n), (int, float)) and not isinstance(vals.get(n), bool)
+                       and math.isfinite(vals[n]) for n in names):
+                continue
+            x, fs = by_gen.setdefault(g, {}).setdefault(
+                c, (np.clip(self.space.to_unit(np.array([float(vals[n]) for n in names])), 0.0, 1.0), {}))
+            fs[k] = float(f) if isinstance(f, (int, float)) and not isinstance(f, bool) else self.penalty
+        return by_gen
+
+    def __call__(self, g: int, popsize: int, told) -> list[np.ndarray] | None:
+        """Generation `g`'s candidates, or None when the log does not hold them all."""
+        if self._by_gen is None:
+            self._by_gen = self._load()
+        row = self._by_gen.get(g, {})
+        if sorted(row) != list(range(popsize)):
+            return None
+        for c in range(popsize):
+            fs = row[c][1]
+            if sorted(fs) != list(range(self.avg)):
+                return None
+            mean = float(np.mean([fs[k] for k in range(self.avg)]))
+            if not math.isclose(mean, float(told[c]), rel_tol=1e-9, abs_tol=1e-9):
+                raise RunError(f"the checkpoint cannot be continued: generation {g + 1}, candidate {c + 1} was told "
+                               f"{float(told[c]):.6g} but its runs in evaluations.jsonl average {mean:.6g} (one of "
+                               f"the two files was edited); start again with another --out")
+        return [row[c][0] for c in range(popsize)]
+
+    def vouches_for(self, told: list, popsize: int) -> bool:
+        """Every finished generation's candidates are in the log, with the fitnesses told."""
+        return all(self(g, popsize, fs) is not None for g, fs in enumerate(told))
+
+
+def _rebuild(algo, space, popsize, seed, generations, sigma0, state, finalists: Finalists | None = None,
+             recorded: RecordedCandidates | None = None):
     """A fresh algorithm, replayed through the generations the checkpoint holds (feeding
-    `finalists` the candidates it replays)."""
+    `finalists` the candidates it replays). Where the fresh algorithm asks other candidates than
+    the run did (another machine: see RecordedCandidates), it is told the candidates the run
+    evaluated, read from `recorded`; the returned note (None when the replay was exact) says from
+    which generation and by how much the two differed."""
     algorithm = make_algorithm(algo, space, popsize, derive_seed(seed, 3), generations, sigma0=sigma0)
+    note = None
     for g, (fs, dg) in enumerate(zip(state["told"], state["asked"])):
         xs = algorithm.ask()
         if ckpt.digest(xs) != dg:
-            raise RunError(f"the checkpoint cannot be continued: replaying generation {g + 1} gives other "
-                           f"candidates than the run had (another version of pycma or numpy?); "
-                           f"start again with another --out")
+            if note is None and not (recorded is not None and recorded.vouches_for(state["told"], popsize)):
+                raise RunError(f"the checkpoint cannot be continued: replaying generation {g + 1} gives other "
+                               f"candidates than the run had (another version of pycma or numpy, or another "
+                               f"machine), and the run's evaluations.jsonl does not hold every finished generation's "
+                               f"candidates to replay instead; start again with another --out")
+            rec = recorded(g, popsize, fs)
+            diff = max(float(np.max(np.abs(np.asarray(a) - b))) for a, b in zip(xs, rec))
+            if note is None:
+                note = {"from_generation": g + 1, "max_unit_diff": diff}
+            note["max_unit_diff"] = max(note["max_unit_diff"], diff)
+            xs = rec
         algorithm.tell(xs, np.asarray(fs, dtype=float))
         if finalists is not None:
             finalists.offer(g, xs, fs)
-    return algorithm
+    return algorithm, note
 
 
 def _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists=0):
@@ -975,7 +1052,6 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                  "seed_eval": None, "final": None, "partial": {}, "wall": 0.0, "failed": 0, "timed_out": 0,
                  "log_bytes": 0, "log_sha256": hashlib.sha256().hexdigest(), "phase": "seed"}
     pool = Finalists(finalists)
-    algorithm = _rebuild(algo, space, popsize, seed, generations, sigma0, state, pool)
     if outdir is None:
         log = EvaluationLog(None)
     elif fresh:
@@ -983,6 +1059,20 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         log = EvaluationLog.fresh(outdir / LOG)
     else:
         log = EvaluationLog.resume(outdir / LOG, state["log_bytes"], state["log_sha256"])
+    try:
+        recorded = (RecordedCandidates(outdir / LOG, state["log_bytes"], space, generations, avg, task.penalty)
+                    if not fresh else None)
+        algorithm, replay_note = _rebuild(algo, space, popsize, seed, generations, sigma0, state, pool, recorded)
+    except BaseException:
+        log.close()
+        raise
+    if replay_note is not None:
+        # the unfinished generation's evaluations belong to candidates the rebuilt algorithm will not ask
+        dropped = len(state["partial"].get("search", {})) if state["phase"] == "search" else 0
+        if dropped:
+            state["partial"] = {k: v for k, v in state["partial"].items() if k != "search"}
+        replay_note.update({"resumed_at_generation": state["gen"], "dropped_partial": dropped})
+        state.setdefault("replays", []).append(replay_note)
     if command and outdir is not None:
         (outdir / "command.txt").write_text(command + "\n")
 
@@ -1000,6 +1090,16 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     try:
         rep.start(generations=generations, budget=budget, gen=state["gen"], evals=state["evals"],
                   executor=handle.description)
+        if replay_note is not None:
+            n = replay_note
+            rep.message(f"resumed on another machine's arithmetic: from generation {n['from_generation']} the "
+                        f"rebuilt {algo} asked other candidates than the run had (by up to {n['max_unit_diff']:.2g} "
+                        f"of a parameter's range), so it was told the candidates the run evaluated "
+                        f"(evaluations.jsonl) and goes on from the same state up to rounding; the rest of the run "
+                        f"is not bit-identical to an uninterrupted one"
+                        + (f"; the {n['dropped_partial']} evaluations of the unfinished generation "
+                           f"{state['gen'] + 1} are for candidates it will not ask again and are redone"
+                           if n["dropped_partial"] else ""))
         for phase in phases:
             phase.run(run, algorithm)
     except _Partial as p:
@@ -1037,6 +1137,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         "unit": task.unit, "interrupted": interrupted, "answer": answer_label,
         "params": answer, "task_config": task.describe(),
     }
+    if state.get("replays"):
+        summary["replays"] = state["replays"]
     if finalists:
         summary["finalists"] = finalists
         if state.get("selection") is not None:

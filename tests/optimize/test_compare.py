@@ -67,6 +67,21 @@ def test_a_configs_sweep_after_a_comparison_keeps_the_comparison(tmp_path):
         _cmp(out, algos=("cma",), budget=80)                                 # other settings: refused
 
 
+def test_more_repetitions_add_to_the_earlier_ones(tmp_path):
+    import json
+    out = tmp_path / "cmp"
+    first = _cmp(out, algos=("cma", "rwg"), reps=2)
+    rep0 = (out / "cma" / "rep0" / "summary.json").read_text()
+    r = _cmp(out, algos=("cma",), reps=3)
+    cma, rwg = r["algorithms"]
+    assert (cma["algo"], cma["reps"], rwg["algo"], rwg["reps"]) == ("cma", 3, "rwg", 2)
+    assert cma["per_rep"][:2] == first["algorithms"][0]["per_rep"]       # reps 0 and 1 reused, not rerun
+    assert (out / "cma" / "rep0" / "summary.json").read_text() == rep0
+    assert (out / "cma" / "rep2" / "summary.json").exists() and not (out / "rwg" / "rep2").exists()
+    assert rwg == first["algorithms"][1]
+    assert json.loads((out / "results.json").read_text())["algorithms"][0]["reps"] == 3
+
+
 def test_skipped_configurations_are_named():
     skipped = []
     assert parse_configs("default", 100, skipped) == [(30, 1), (30, 2), (15, 5)]

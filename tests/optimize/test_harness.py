@@ -168,6 +168,53 @@ def test_killed_process_resumes_to_the_same_end(tmp_path):
     assert [r["seed"] for r in search] == sorted({r["seed"] for r in search}, key=[r["seed"] for r in search].index)
 
 
+@pytest.fixture
+def other_lapack(monkeypatch):
+    """Another machine's LAPACK: the same eigenvalues, eigenvectors of the other sign (which is
+    all an eigenvector's sign is: arbitrary, and what differed between two of our machines)."""
+    eigh = np.linalg.eigh
+
+    def flipped(a, *args, **kw):
+        w, v = eigh(a, *args, **kw)
+        return w, -v
+    monkeypatch.setattr(np.linalg, "eigh", flipped)
+
+
+def _state_of(es):
+    ps = getattr(es.adapt_sigma, "ps", np.zeros_like(es.mean))          # made by the first tell
+    return np.concatenate([es.mean, [es.sigma], es.sm.C.ravel(), ps, es.pc])
+
+
+def test_a_run_resumed_on_another_machine_goes_on_from_the_same_state(tmp_path, request):
+    from skilldsl.optimize import checkpoint as ckpt
+    from skilldsl.optimize.harness import RecordedCandidates, _rebuild, make_algorithm
+    task = NoisyQuadratic(interrupt_at=10 + 3 * 30 + 17)        # in the middle of generation 4
+    with pytest.raises(Interrupted):
+        optimize(task, task.space(), algo="cma", workers=1, out=tmp_path / "r", **KW)
+    state = ckpt.load(tmp_path / "r" / CHECKPOINT)
+    space = task.space()
+    here, _ = _rebuild("cma", space, 10, 11, 20, 1.0, state)                 # this machine: exact
+    request.getfixturevalue("other_lapack")
+    with pytest.raises(RunError, match="does not hold every finished generation"):
+        _rebuild("cma", space, 10, 11, 20, 1.0, state)                     # no log to replay from
+    rec = RecordedCandidates(tmp_path / "r" / "evaluations.jsonl", state["log_bytes"], space, 20, 3, task.penalty)
+    there, note = _rebuild("cma", space, 10, 11, 20, 1.0, state, recorded=rec)
+    assert note["from_generation"] == 2 and note["max_unit_diff"] > 1e-3  # really other candidates
+    assert np.allclose(_state_of(there.es), _state_of(here.es), rtol=1e-9, atol=1e-12)
+    fresh = make_algorithm("cma", space, 10, 0, 20)
+    assert not np.allclose(_state_of(fresh.es), _state_of(here.es))      # the comparison can fail
+
+    # through optimize(): the run finishes, says so, and nothing is evaluated twice but the
+    # unfinished generation's 16 evaluations (candidates this machine will not ask)
+    res = optimize(task, task.space(), algo="cma", workers=1, out=tmp_path / "r", resume=True, **KW)
+    assert task.calls == 10 + 600 + 16 + 10 + 1
+    assert res.summary["replays"] == [{"from_generation": 2, "max_unit_diff": note["max_unit_diff"],
+                                       "resumed_at_generation": 3, "dropped_partial": 16}]
+    search = [r for r in _search_records(tmp_path / "r") if r["phase"] == "search"]
+    assert len(search) == 600 and res.summary["generations"] == 20
+    assert ckpt.load(tmp_path / "r" / CHECKPOINT)["replays"] == res.summary["replays"]
+
+
 def test_resume_with_other_options_is_refused(tmp_path):
     t = NoisyQuadratic()
     optimize(t, t.space(), workers=1, out=tmp_path / "r", **KW)

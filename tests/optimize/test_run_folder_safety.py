@@ -2,6 +2,7 @@
 deletes or overwrites what it did not write, a resume refuses a log that is not the run's own,
 and one evaluation cannot stall a run."""
 
+import hashlib
 import json
 import os
 import pickle
@@ -94,15 +95,20 @@ def test_a_crafted_checkpoint_is_refused_with_the_field_named(tmp_path, edit, me
         optimize(t, t.space(), out=tmp_path / "r", resume=True, **KW)
 
 
-def test_a_replay_that_gives_other_candidates_is_refused(tmp_path):
+def test_a_replay_that_gives_other_candidates_is_refused_unless_the_log_vouches_for_them(tmp_path):
     t = NoisyQuadratic()
     optimize(t, t.space(), out=tmp_path / "r", **KW)
     ck = tmp_path / "r" / CHECKPOINT
     state = json.loads(ck.read_text())
     state["told"][1] = state["told"][1][::-1]   # generation 2 told another ranking: generation 3 differs
     ck.write_text(json.dumps(state))
-    with pytest.raises(RunError, match="replaying generation 3"):
-        optimize(t, t.space(), out=tmp_path / "r", resume=True, **KW)
+    with pytest.raises(RunError, match="generation 2, candidate 1 was told .* average"):
+        optimize(t, t.space(), out=tmp_path / "r", resume=True, **KW)     # its log says otherwise
+    (tmp_path / "r" / "evaluations.jsonl").write_bytes(b"")
+    state["log_bytes"], state["log_sha256"] = 0, hashlib.sha256().hexdigest()
+    ck.write_text(json.dumps(state))
+    with pytest.raises(RunError, match="replaying generation 3 .* does not hold"):
+        optimize(t, t.space(), out=tmp_path / "r", resume=True, **KW)     # no log to replay from
 
 
 def test_a_fresh_run_never_writes_into_a_folder_of_someone_elses_files(tmp_path):
