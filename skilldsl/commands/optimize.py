@@ -16,7 +16,7 @@ REEVAL_RUNS = 10             # = skilldsl.optimize.harness.REEVAL_RUNS (likewise
 TASKS_HELP = ("walk_front (default: metres forward in 15 s, the paper's metric) | walk_back | walk_back_stop "
               "(3 s back, then it must stop) | walk_side | walk_front_interleaved (metres forward in "
               "four walks split by stops and turns, 3 m a fall) | "
-              "turn (deg/s) | kick (ball metres) | time_to_score (with an .agent file: the skill node "
+              "turn (deg/s) | kick (ball metres) | getup (one get-up from a realistic fall: 1 up, 0 not) | time_to_score (with an .agent file: the skill node "
               "optimised inside the agent, fitness minus the seconds to score)")
 
 

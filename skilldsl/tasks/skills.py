@@ -1,5 +1,5 @@
 """Tasks that run skills on the simulated robot: walk_front, walk_back, walk_back_stop, walk_side,
-walk_front_interleaved, turn, kick.
+walk_front_interleaved, turn, kick, getup (skilldsl/tasks/getup.py).
 
     task, diags = make_task("walk_front", "library/skills/walk.skill", "WalkFront_S")
     space = task.space()                       # the skill's parameters (defaults = the seed)
@@ -414,6 +414,11 @@ TASKS: dict[str, type[SkillTask]] = {"walk_front": WalkFront, "walk_back": WalkB
                                      "turn": Turn, "kick": Kick}
 
 
+from .getup import GetUp  # noqa: E402 - getup.py builds on SkillTask above
+
+TASKS["getup"] = GetUp
+
+
 def make_task(name: str, skill_file, skill: str, **kw):
     """(task | None, diagnostics) for a task name, skill file and skill name."""
     if name not in TASKS:
@@ -424,4 +429,4 @@ def make_task(name: str, skill_file, skill: str, **kw):
 
 
 __all__ = ["SkillTask", "WalkFront", "WalkBack", "WalkBackStop", "WalkSide", "WalkFrontInterleaved", "Turn", "Kick",
-           "TASKS", "make_task"]
+           "GetUp", "TASKS", "make_task"]
