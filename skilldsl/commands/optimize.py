@@ -367,20 +367,26 @@ def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int
 
 
 def _print_runs(s: dict, unit: str, what: str) -> None:
-    """One line per re-evaluation run: fitness, fall, sideways displacement and heading change."""
+    """One line per re-evaluation run: fitness, fall, and where the task measures them the
+    sideways displacement, drift and heading change (a get-up or a kick has none of them)."""
     rows = s.get("per_run_gait")
     if not rows:
         return
     limit = s.get("heading_limit_deg")
-    print(f"{what} runs" + (f" (a heading change beyond ±{limit:g}° veers):" if limit else ":"))
-    print(f"  {'run':>3}  {'fitness':>9}  {'fell':>4}  {'sideways':>9}  {'drift':>7}  {'heading':>8}")
     num = lambda v, f: format(v, f) if isinstance(v, (int, float)) else "-"  # noqa: E731
+    cols = [(k, head, f, u) for k, head, f, u in (("lateral_m", "sideways", "+7.2f", " m"),
+                                                  ("lateral_drift_m", "drift", "5.2f", " m"),
+                                                  ("turn_deg", "heading", "+7.1f", "°"))
+            if any(isinstance(r.get(k), (int, float)) for r in rows)]
+    print(f"{what} runs" + (f" (a heading change beyond ±{limit:g}° veers):" if limit else ":"))
+    print(f"  {'run':>3}  {'fitness':>9}  {'fell':>4}" + "".join(f"  {h:>{len(num(0.0, f)) + len(u)}}"
+                                                          for _, h, f, u in cols))
     for i, r in enumerate(rows, 1):
         t = r.get("turn_deg")
         flag = "  veers" if limit and isinstance(t, (int, float)) and abs(t) > limit else ""
         fell = "-" if r.get("fell") is None else ("yes" if r["fell"] else "no")
-        print(f"  {i:>3}  {num(r['fitness'], '9.3f')}  {fell:>4}  {num(r.get('lateral_m'), '+7.2f')} m  "
-              f"{num(r.get('lateral_drift_m'), '5.2f')} m  {num(t, '+7.1f')}°{flag}")
+        print(f"  {i:>3}  {num(r['fitness'], '9.3f')}  {fell:>4}"
+              + "".join(f"  {num(r.get(k), f):>{len(num(0.0, f))}}{u}" for k, _, f, u in cols) + flag)
 
 
 def _print_run(s, out, unit):

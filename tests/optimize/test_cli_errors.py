@@ -120,3 +120,15 @@ def test_compare_says_which_configurations_it_skips(tmp_path, capsys, monkeypatc
                  "--out", str(tmp_path / "c")]) == 0
     err = capsys.readouterr().err
     assert "--configs 30x2 skipped" in err and "--configs 15x10 skipped" in err and "30x1 skipped" not in err
+
+
+def test_the_runs_table_shows_only_what_the_task_measures(capsys):
+    from skilldsl.commands.optimize import _print_runs
+    _print_runs({"per_run_gait": [{"fitness": 0.9, "fell": False, "lateral_m": None, "turn_deg": None},
+                                  {"fitness": 0.0, "fell": True}]}, "", "the answer's re-evaluation")
+    out = capsys.readouterr().out
+    assert "fell" in out and "sideways" not in out and "heading" not in out and " m" not in out
+    _print_runs({"heading_limit_deg": 45, "per_run_gait": [
+        {"fitness": 10.9, "fell": False, "lateral_m": 0.31, "lateral_drift_m": 0.2, "turn_deg": -50.0}]}, "m", "x")
+    out = capsys.readouterr().out
+    assert "sideways" in out and "+0.31 m" in out and "-50.0°  veers" in out
