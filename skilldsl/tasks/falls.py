@@ -22,6 +22,7 @@ back on the first cycle and the get-up A0's ON FALL rule names for that runs; `c
     python -m skilldsl.tasks.falls --seeds 0-29                 # per case, direction and side
     python -m skilldsl.tasks.falls --seeds 100-129 --skills my_getup.skill --format json
     python -m skilldsl.tasks.falls --seeds 100-129 --compare old_getup.skill   # both, same falls
+    python -m skilldsl.tasks.falls --seeds 100-129 --skills my_getup.skill --params RUN/best_params.toml
 
 From Python: `collect(world, skills, seeds)` -> [Fall]; `get_up(world, skills, fall)` ->
 GetUpResult (the world is left where the get-up left it); `measure(...)` does both;
@@ -364,11 +365,11 @@ def parse_seeds(text: str) -> list[int]:
     return out
 
 
-def _skills(paths: Sequence[str], robot_type: int) -> dict:
+def _skills(paths: Sequence[str], robot_type: int, params: Sequence[str] = ()) -> dict:
     from ..sim.load import compile_file, library_skills
     skills = library_skills(robot_type)
     for p in paths:
-        sk, diags = compile_file(p, (), robot_type)
+        sk, diags = compile_file(p, tuple(params), robot_type)
         if not sk:
             raise SystemExit("\n".join(d.render() for d in diags) or f"{p}: no skills")
         skills.update(sk)
@@ -416,6 +417,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     ap.add_argument("--skills", nargs="*", default=[], metavar="FILE",
                     help=".skill files whose skills replace the library's (e.g. a candidate getup.skill)")
+    ap.add_argument("--params", action="append", default=[], metavar="FILE",
+                    help="parameter file for the --skills files' PARAMs (e.g. a getup run's best_params.toml); "
+                         "repeatable, later ones override earlier")
     ap.add_argument("--compare", metavar="FILE",
                     help="also run the get-ups of this .skill file (e.g. an older getup.skill) from the same falls")
     ap.add_argument("--robot-type", type=int, default=0)
@@ -426,7 +430,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     a = ap.parse_args(argv)
     from ..sim import Simulator
     world = Simulator(robot_type=a.robot_type, noise=True)
-    skills = _skills(a.skills, a.robot_type)
+    if a.params and not a.skills:
+        ap.error("--params sets the PARAMs of the --skills files: give --skills too")
+    skills = _skills(a.skills, a.robot_type, a.params)
     t0 = time.perf_counter()
     seeds = parse_seeds(a.seeds)
     falls = collect(world, skills, seeds, a.cases)

@@ -22,7 +22,6 @@ same pool, so the held-out figure comes from the fall test on other seeds,
 
 from __future__ import annotations
 
-from . import falls as F
 from .base import Evaluation
 from .skills import SUPPORT_FILES, SkillTask
 
@@ -40,6 +39,7 @@ class GetUp(SkillTask):
     support = SUPPORT_FILES + ("walk.skill", "turn.skill", "side.skill", "kick.skill")
 
     def _spec(self) -> tuple[tuple[int, ...], tuple[str, ...]]:
+        from . import falls as F      # not at import: `python -m skilldsl.tasks.falls` runs that module
         seeds = self.opts.get("pool_seeds", POOL_SEEDS)
         seeds = tuple(F.parse_seeds(seeds) if isinstance(seeds, str) else (int(s) for s in seeds))
         cases = tuple(self.opts.get("cases") or F.CASES)
@@ -50,6 +50,7 @@ class GetUp(SkillTask):
 
     def pool(self) -> list:
         """The training falls whose first get-up is this skill (built once per process)."""
+        from . import falls as F
         seeds, cases = self._spec()
         key = (self._key, seeds, cases)
         hit = _POOLS.get(key)
@@ -67,6 +68,7 @@ class GetUp(SkillTask):
         return hit
 
     def evaluate(self, x, seed):
+        from . import falls as F
         pool = self.pool()
         fall = pool[int(seed) % len(pool)]
         r = F.get_up(self._world().sim, self.compile_skills(x), fall, retries=False)

@@ -50,3 +50,20 @@ def test_the_getup_tasks_options_are_checked():
     t, diags = make_task("getup", str(library_path("skills", "getup.skill")), "GetUp_Back", pool_seeds="1000")
     assert t is not None and t.space().names == ()                      # the library's has no PARAMs
     assert t.describe()["pool_seeds"] == "1000-1000" and t.describe()["task"] == "getup"
+
+
+def test_the_fall_test_takes_a_runs_parameters_for_its_skill_files(tmp_path, capsys):
+    import json
+    from skilldsl.tasks import falls
+    args = ["--seeds", "1000-1001", "--cases", "Side_R", "Turn_R", "--no-clean-sides", "--format", "json",
+            "--skills", ROLL]
+    falls.main(args)
+    default = json.loads(capsys.readouterr().out)["all"]
+    limp = tmp_path / "limp.toml"
+    limp.write_text("".join(f"r5_{j} = -90.0\n" for j in ("llj1",)) + "r5_wait = 0.02\nr6_wait = 0.02\nr7_wait = 0.02\n"
+                    "r5_llj2 = -25.0\nr5_llj3 = -25.0\nr5_llj4 = -130.0\n")
+    falls.main(args + ["--params", str(limp)])
+    changed = json.loads(capsys.readouterr().out)["all"]
+    assert changed["falls"] == default["falls"] and changed["up_one_try"] < default["up_one_try"]
+    with pytest.raises(SystemExit):
+        falls.main(["--params", str(limp)])                  # PARAMs of which file?
