@@ -321,7 +321,8 @@ def test_sigterm_to_the_process_group_stops_like_ctrl_c(tmp_path):
     assert "Traceback" not in err and "interrupted:" in err and "--resume" in err, err
     kept, _ = cmd.read_trials(out / "trials.jsonl")
     assert 2 <= len(kept) < 400, (len(kept), err)
-    for _ in range(50):               # the workers and multiprocessing's resource tracker exit with it
+    for _ in range(150):              # the workers and multiprocessing's resource tracker exit with it
+                                      # (within 30 s: seconds on a loaded 2-core machine)
         left = subprocess.run(["ps", "-o", "pid=,stat=", "-g", str(p.pid)], capture_output=True, text=True).stdout
         left = [ln for ln in left.splitlines() if ln.split() and not ln.split()[1].startswith("Z")]
         if not left:

@@ -137,7 +137,8 @@ def test_a_fall_costs_time_in_walk_front():
 
 
 def test_registry():
-    assert set(TASKS) == {"walk_front", "walk_back", "walk_back_stop", "walk_side", "walk_front_interleaved", "turn", "kick"}
+    assert set(TASKS) == {"walk_front", "walk_back", "walk_back_stop", "walk_side", "walk_front_interleaved", "turn", "kick",
+                          "getup"}
     assert all(np.isfinite(c.penalty) for c in TASKS.values())
 
 
