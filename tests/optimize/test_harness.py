@@ -215,6 +215,27 @@ def test_a_run_resumed_on_another_machine_goes_on_from_the_same_state(tmp_path, 
     assert ckpt.load(tmp_path / "r" / CHECKPOINT)["replays"] == res.summary["replays"]
 
 
+@pytest.mark.parametrize("algo", ["hc", "cem", "ga", "rwg"])
+def test_every_algorithm_replays_from_the_recorded_candidates(tmp_path, algo, monkeypatch):
+    """Where no digest matches (as on another machine), each baseline rebuilt from the log's
+    candidates goes on to the uninterrupted run's answer (the candidates are the same numbers,
+    to rounding, so the search is)."""
+    from skilldsl.optimize import harness
+    ref = optimize(NoisyQuadratic(), NoisyQuadratic().space(), algo=algo, workers=1, **KW)
+    task = NoisyQuadratic(interrupt_at=10 + 3 * 30 + 17)
+    with pytest.raises(Interrupted):
+        optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", **KW)
+    real = harness.ckpt.digest
+    monkeypatch.setattr(harness.ckpt, "digest", lambda xs: "0" * 32)          # nothing matches
+    res = optimize(task, task.space(), algo=algo, workers=1, out=tmp_path / "r", resume=True, **KW)
+    monkeypatch.setattr(harness.ckpt, "digest", real)
+    assert res.summary["replays"][0]["from_generation"] == 1
+    assert res.summary["replays"][0]["max_unit_diff"] < 1e-12
+    assert res.summary["generations"] == 20
+    for k, v in ref.params.items():
+        assert res.params[k] == pytest.approx(v, rel=1e-9, abs=1e-9)
+
+
 def test_resume_with_other_options_is_refused(tmp_path):
     t = NoisyQuadratic()
     optimize(t, t.space(), workers=1, out=tmp_path / "r", **KW)
