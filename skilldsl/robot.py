@@ -145,11 +145,43 @@ def load_robot(name: str = "nao", robot_type: int = 0, path: str | None = None) 
     if not path and not file.exists():
         known = ", ".join(available_robots()) or "none"
         raise ProfileError(f"unknown robot '{name}' (library robots: {known})")
-    raw = _load_toml(file)
+    return _checked_build(_load_toml(file), robot_type, str(file))
+
+
+@lru_cache(maxsize=32)
+def robot_from_text(text: str, robot_type: int = 0, source: str = "<robot profile>") -> RobotProfile:
+    """A robot profile from the text of its TOML file (`source` names it in errors). A task that
+    runs on a profile of the user's own carries its text, as it carries its skill files' text."""
     try:
-        return _build(raw, robot_type, str(file))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ProfileError(f"{file}: malformed robot profile: {exc!r}") from None
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ProfileError(f"{source}: not valid TOML: {exc}") from None
+    return _checked_build(raw, robot_type, source)
+
+
+def _checked_build(raw: dict, robot_type: int, source: str) -> RobotProfile:
+    try:
+        return _build(raw, robot_type, source)
+    except ProfileError:
+        raise
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ProfileError(f"{source}: malformed robot profile: {exc!r}") from None
+
+
+# [control]: what each value must be (a servo with a zero or negative gain, cap or cycle is not one)
+_CONTROL_RULES = {"cycle": (1e-4, 0.1), "max_speed": (1e-3, 1e3), "max_torque": (1e-3, 1e4), "kp": (1e-3, 1e5),
+                  "kv": (0.0, 1e4), "armature": (0.0, 10.0), "damping": (0.0, 1e4)}
+
+
+def _check_control(control: "Control", joints: list) -> None:
+    import math
+    for k, (lo, hi) in _CONTROL_RULES.items():
+        v = getattr(control, k)
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise ValueError(f"[control] {k} = {v:g} is outside {lo:g}..{hi:g}")
+    for j in joints:
+        if not (math.isfinite(j.max_speed) and 1e-3 <= j.max_speed <= 1e3):
+            raise ValueError(f"joint {j.name}: max_speed {j.max_speed:g} rad/s is outside 0.001..1000")
 
 
 def _build(raw: dict, robot_type: int, source: str) -> RobotProfile:
@@ -186,6 +218,7 @@ def _build(raw: dict, robot_type: int, source: str) -> RobotProfile:
         parts[part].update(fields)
     body.extend(copy.deepcopy(variant.get("add_body", [])))
     control = Control(**{k: float(ctl[k]) for k in ("cycle", "max_speed", "max_torque", "kp", "kv", "armature", "damping")})
+    _check_control(control, joints)
     defaults = {k.lower(): float(v) for k, v in raw.get("defaults", {}).items() if k.lower() in names}
     return RobotProfile(
         name=raw["name"], type=robot_type, description=variant.get("description", raw.get("description", "")),

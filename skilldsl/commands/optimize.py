@@ -32,6 +32,9 @@ def _add_task_args(p, params_help="parameter file (TOML or UT tab form): startin
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
+    p.add_argument("--robot", metavar="FILE.toml",
+                   help="a robot profile of your own (laid out as library/robots/nao.toml, e.g. with another "
+                        "servo) to run the skill task on instead of the library's Nao")
     p.add_argument("--fall-cost", type=positive(allow_zero=True), default=0.0, metavar="M",
                    help="walk_front / walk_back: metres a run that falls loses besides the time its get-up "
                         "takes (default 0, the paper's metric); walk_front_interleaved: metres each fall loses "
@@ -146,6 +149,8 @@ def _load_task(args):
             return None, fail(f"--fall-cost applies to the {', '.join(takes[:-1])} and {takes[-1]} tasks only "
                               "(walk_back_stop, walk_side and turn have their own fall cost; time_to_score pays "
                               "falls in time)")
+    if getattr(args, "robot", None) and is_agent:
+        return None, fail("--robot applies to a skill's own task; time_to_score runs the library's Nao")
     if is_agent or args.task == "time_to_score":
         if not is_agent:
             return None, fail(f"--task time_to_score needs an .agent file, not {args.skillfile}")
@@ -173,7 +178,8 @@ def _load_task(args):
     if why:
         return None, fail(why)
     task, tdiags = make_task(args.task, args.skillfile, args.skill, params=values, noise=not args.no_noise,
-                             **({"fall_cost": float(args.fall_cost)} if args.fall_cost else {}))
+                             **({"fall_cost": float(args.fall_cost)} if args.fall_cost else {}),
+                             **({"robot_file": args.robot} if getattr(args, "robot", None) else {}))
     diags += tdiags
     if task is not None and args.params:
         diags += _unused_params(args, task)
@@ -243,6 +249,8 @@ def _command_line(args) -> str:
         parts += ["--params", p]
     if args.no_noise:
         parts.append("--no-noise")
+    if getattr(args, "robot", None):
+        parts += ["--robot", args.robot]
     if args.fall_cost:
         parts += ["--fall-cost", f"{args.fall_cost:g}"]
     return shlex.join(parts)
@@ -433,7 +441,8 @@ def cmd_evaluate(args) -> int:
         print(json.dumps(_clean({"task": task.name, "skill": args.skill, "params": values, **s,
                                  "verdict": verdict(s)}), indent=2, allow_nan=False))
     else:
-        print(f"{args.skill} on {task.name}: {_fmt_stats(s, task.unit)}")
+        robot = f" (robot {args.robot})" if getattr(args, "robot", None) else ""
+        print(f"{args.skill} on {task.name}{robot}: {_fmt_stats(s, task.unit)}")
         _print_runs(s, task.unit, f"{args.skill}'s")
         print(f"verdict: {verdict(s)}")
     return 0

@@ -47,24 +47,28 @@ class SkillTask(Task):
     fall_cost_option = False    # takes --fall-cost (opts["fall_cost"])
 
     def __init__(self, files: dict[str, str], skill: str, *, robot_type: int = 0, noise: bool = True,
-                 base_values: dict | None = None, seconds: float | None = None, **opts):
+                 base_values: dict | None = None, seconds: float | None = None,
+                 robot: tuple[str, str] | None = None, **opts):
         self.files = dict(files)           # path -> text; the first holds the skill optimised
         self.skill = skill
         self.robot_type = int(robot_type)
+        # (path, text) of a robot profile of the user's own (skilldsl optimize --robot); None: the library's Nao
+        self.robot = (str(robot[0]), str(robot[1])) if robot else None
         self.noise = bool(noise)
         self.base_values = dict(base_values or {})
         if seconds is not None:
             self.seconds = float(seconds)
         self.opts = opts
-        self._key = hashlib.sha1(repr((sorted(self.files.items()), self.robot_type, self.noise, self.skill,
-                                          sorted(self.base_values.items()))).encode()).hexdigest()
+        key = (sorted(self.files.items()), self.robot_type, self.noise, self.skill, sorted(self.base_values.items()))
+        self._key = hashlib.sha1(repr(key + ((self.robot,) if self.robot else ())).encode()).hexdigest()
 
     # -- set-up ----------------------------------------------------------------------------------
     @classmethod
     def load(cls, skill_file: str | Path, skill: str, *, extra_files=(), params: dict | None = None,
-             **kw) -> tuple["SkillTask | None", list[Diagnostic]]:
+             robot_file: str | Path | None = None, **kw) -> tuple["SkillTask | None", list[Diagnostic]]:
         """Read the skill file (and the library's Stand / get-ups), check it, build the task.
-        Returns (None, diagnostics) when the files have errors or the skill is missing."""
+        `robot_file`: a robot profile (TOML, as library/robots/nao.toml) to run on instead of the
+        library's Nao. Returns (None, diagnostics) when the files have errors or the skill is missing."""
         from ..diagnostics import did_you_mean
         from ..lang import load_text
         from ..resources import library_path
@@ -99,6 +103,11 @@ class SkillTask(Task):
                     files[str(p)] = t
         if mod.robot is not None:
             kw.setdefault("robot_type", mod.robot.type)
+        if robot_file is not None:
+            robot, why = _robot_profile(robot_file, int(kw.get("robot_type", 0)))
+            if why is not None:
+                return None, diags + [why]
+            kw["robot"] = robot
         task = cls(files, skill, base_values=params, **kw)
         return task, diags
 
@@ -114,7 +123,7 @@ class SkillTask(Task):
                     raise RuntimeError(f"{path}: the skill file has errors")
                 for n, t in mod.skills.items():
                     templates.setdefault(n, t)
-            sim = Simulator(robot_type=self.robot_type, noise=self.noise)
+            sim = Simulator(robot_type=self.robot_type, noise=self.noise, robot=self.profile())
             base = dict(self.base_values)
             fixed = {n: t.compile(base) for n, t in templates.items() if n != self.skill}
             hit = _World(sim, templates[self.skill], fixed, tuple(templates[self.skill].params.names))
@@ -122,6 +131,13 @@ class SkillTask(Task):
                 _CACHE.clear()
             _CACHE[self._key] = hit
         return hit
+
+    def profile(self):
+        """The robot the task runs on: the profile built from `robot`'s text, or the library's name."""
+        if self.robot is None:
+            return "nao"
+        from ..robot import robot_from_text
+        return robot_from_text(self.robot[1], self.robot_type, self.robot[0])
 
     def space(self):
         """The optimised skill's parameters (with `base_values` as the defaults: the seed)."""
@@ -193,7 +209,30 @@ class SkillTask(Task):
     def describe(self):
         return {**super().describe(), "skill": self.skill, "robot_type": self.robot_type, "noise": self.noise,
                 "seconds": self.seconds, "files": sorted(map(_shown, self.files)), "files_sha1": self._key,
-                "base_values": self.base_values}
+                "base_values": self.base_values,
+                **({"robot": {"file": self.robot[0], "sha1": hashlib.sha1(self.robot[1].encode()).hexdigest()}}
+                   if self.robot else {})}
+
+
+def _robot_profile(path, robot_type: int):
+    """((path, text), None) for a robot profile file that builds and has every joint of the
+    library's Nao of that type (the skills name them), else (None, the error)."""
+    from ..files import read_source
+    from ..robot import ProfileError, load_robot, robot_from_text
+    p = Path(path)
+    try:
+        text = read_source(p)
+    except (OSError, UnicodeDecodeError) as e:
+        return None, error("T005", f"cannot read the robot profile {p}: {_why(e)}")
+    try:
+        prof = robot_from_text(text, robot_type, str(p))
+    except ProfileError as e:
+        return None, error("T005", str(e), hint="a robot profile is a TOML file laid out as library/robots/nao.toml")
+    missing = sorted({j.name for j in load_robot("nao", robot_type).joints} - {j.name for j in prof.joints})
+    if missing:
+        return None, error("T005", f"{p}: the robot profile lacks joints the skills drive: {', '.join(missing)}",
+                           hint="a profile for these skills keeps every joint of library/robots/nao.toml")
+    return (str(p), text), None
 
 
 def _shown(path: str) -> str:
