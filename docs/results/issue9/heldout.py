@@ -2,7 +2,7 @@
 (the same seeds, derive_seed(S, 4, i): never used by `skilldsl optimize --seed S`'s search,
 seed or final phases), with every run's figures, including the kick's lateral ball error.
 
-    python docs/results/issue9/heldout.py library/skills/kick.skill Kick_L kick [--params P] [--runs 30]
+    python docs/results/issue9/heldout.py library/skills/kick.skill Kick_L kick [--params P] [--runs 30] [--robot FILE.toml]
 
 Prints one JSON object: mean, stderr, falls, and for kicks the ball's lateral displacement.
 """
@@ -25,9 +25,11 @@ def main():
     ap.add_argument("--params", action="append", default=[])
     ap.add_argument("--runs", type=int, default=30)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--robot", help="a robot profile of your own (skilldsl optimize --robot)")
     a = ap.parse_args()
     values, _ = read_many(a.params) if a.params else ({}, [])
-    task, diags = make_task(a.task, a.skillfile, a.skill, params=values)
+    task, diags = make_task(a.task, a.skillfile, a.skill, params=values,
+                            **({"robot_file": a.robot} if a.robot else {}))
     if task is None:
         raise SystemExit("\n".join(map(str, diags)))
     sp = task.space()
@@ -36,7 +38,7 @@ def main():
     ev = task.evaluate_many(x, seeds)
     f = np.array([e.fitness for e in ev])
     se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))
-    out = {"skill": a.skill, "task": a.task, "params": a.params, "runs": a.runs, "seed": a.seed,
+    out = {"skill": a.skill, "task": a.task, "params": a.params, "runs": a.runs, "seed": a.seed, "robot": a.robot,
            "unit": task.unit, "mean": float(f.mean()), "stderr": se(f), "min": float(f.min()),
            "falls": sum(bool(e.info["fell"]) for e in ev), "per_run": [round(float(v), 4) for v in f]}
     if a.task in ("walk_front", "walk_back", "walk_side"):
