@@ -278,7 +278,8 @@ def _time_limit(plan, limit_s):
 def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: int = 0, *,
              recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
              start: str | None = None, record: bool = False, segments: bool = True,
-             limit_s: float | None = None, measure_to: int | None = None) -> RunResult:
+             limit_s: float | None = None, measure_to: int | None = None,
+             at: Sequence[float] = (0.0, 0.0, 0.0)) -> RunResult:
     """Run `plan` (a list of (skill name, seconds)) from the reset pose, seeded.
 
     A LOOP skill runs for its seconds; a one-shot runs to its end, then holds its last pose
@@ -286,14 +287,15 @@ def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: in
     (by fall direction) in `skills`, the get-up runs, then Stand (if given) for 0.5 s, then the
     plan entry resumes from its first keyframe while its time lasts; the entry's clock keeps
     running. Without recovery, or when 3 get-up tries fail, the run stops there.
-    `start="front"|"back"` starts lying down. Displacement, turn and gait statistics are
+    `start="front"|"back"` starts lying down; `at` = (x, y, yaw in degrees) is where on the
+    field (default: the centre spot, facing the opponent's goal). Displacement, turn and gait statistics are
     measured from the start of plan entry `measure_from` (negative: counted from the end) to the
     end of entry `measure_to` (default: the end of the run); falls count over the whole run.
     No run simulates past `limit_s` (default: the plan's seconds + 60 s; never past 600 s)."""
     plan, mi = _check_plan(skills, plan, measure_from)
     mt = _measure_to(plan, measure_to, mi)
     wall0 = time.perf_counter()
-    world.reset(seed, lying=start)
+    world.reset(seed, x=float(at[0]), y=float(at[1]), yaw=float(at[2]), lying=start)
     if ball is not None:
         world.place_ball(ball)
     tr = Trial(world, seed, segments=segments, limit_s=_time_limit(plan, limit_s))
@@ -417,7 +419,8 @@ def _finish(tr: Trial, res: RunResult, k0: int | None, start, ball_home, ball_no
 
 def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: Sequence[int], *,
              recover: bool = True, ball: Sequence[float] | None = None, measure_from: int = -1,
-             limit_s: float | None = None, measure_to: int | None = None) -> list[RunResult]:
+             limit_s: float | None = None, measure_to: int | None = None,
+             at: Sequence[float] = (0.0, 0.0, 0.0)) -> list[RunResult]:
     """`run_plan` for many seeds of one plan: each result equals `run_plan(world, skills, plan,
     seed, ...)`'s, bit for bit. The seeds' commands for the whole plan are computed together
     (the servo's speed cap runs once over every seed's rows), then each seed is rolled out in
@@ -428,14 +431,14 @@ def run_many(world, skills: Mapping, plan: Sequence[tuple[str, float]], seeds: S
     seeds = [int(s) for s in seeds]
     if len(seeds) <= 1 or any(_uses_scales(skills[n]) for n, _ in plan):
         return [run_plan(world, skills, plan, s, recover=recover, ball=ball, measure_from=measure_from,
-                         limit_s=limit_s, measure_to=measure_to) for s in seeds]
+                         limit_s=limit_s, measure_to=measure_to, at=at) for s in seeds]
     wall0 = time.perf_counter()
     cyc = world.cycle
     lim = _time_limit(plan, limit_s)
     # commands of the whole plan per seed, as run_plan plays them when nothing falls
     trials, snaps, desired, bounds = [], [], [], None
     for s in seeds:
-        world.reset(s)
+        world.reset(s, x=float(at[0]), y=float(at[1]), yaw=float(at[2]))
         if ball is not None:
             world.place_ball(ball)
         tr = Trial(world, s, limit_s=lim)

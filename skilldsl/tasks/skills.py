@@ -173,11 +173,15 @@ class SkillTask(Task):
     def ball(self):
         return None
 
+    # where the robot starts: (x, y, yaw in degrees) on the field; the centre spot facing the
+    # opponent's goal unless a task must keep clear of the goals (WalkFront)
+    start_at = (0.0, 0.0, 0.0)
+
     def run(self, x, seed: int):
         from ..runtime import run_plan
         sim = self._world().sim
         return run_plan(sim, self.compile_skills(x), self.plan(), seed, recover=self.recover, ball=self.ball(),
-                        **self._measured())
+                        at=self.start_at, **self._measured())
 
     def evaluate(self, x, seed):
         """Fitness of candidate `x` (vector or mapping) on the run seeded `seed`."""
@@ -188,7 +192,7 @@ class SkillTask(Task):
         from ..runtime import run_many
         sim = self._world().sim
         rs = run_many(sim, self.compile_skills(x), self.plan(), list(seeds), recover=self.recover, ball=self.ball(),
-                      **self._measured())
+                      at=self.start_at, **self._measured())
         return [self._evaluation(r) for r in rs]
 
     def _evaluation(self, res):
@@ -211,7 +215,8 @@ class SkillTask(Task):
                 "seconds": self.seconds, "files": sorted(map(_shown, self.files)), "files_sha1": self._key,
                 "base_values": self.base_values,
                 **({"robot": {"file": self.robot[0], "sha1": hashlib.sha1(self.robot[1].encode()).hexdigest()}}
-                   if self.robot else {})}
+                   if self.robot else {}),
+                **({"start_at": list(self.start_at)} if tuple(self.start_at) != (0.0, 0.0, 0.0) else {})}
 
 
 def _robot_profile(path, robot_type: int):
@@ -263,6 +268,11 @@ class WalkFront(SkillTask):
     fall_cost_option = True
     penalty = -2.0
     heading_limit_deg = 45.0     # the verdict calls an answer that turns more than this "veers"
+    # From the centre spot facing across the field (+y): 15 s of walking either way meets no
+    # goal. Facing the opponent's goal (+x), as these tasks did before, a walk that kept within
+    # the goal's width ran into its net 9.5 m on and stood there, so no walk faster than 0.64 m/s
+    # could score more, and a walk that veered past the post scored more (docs/results.md).
+    start_at = (0.0, 0.0, 90.0)
 
     @property
     def fall_cost(self) -> float:
@@ -297,6 +307,7 @@ class _Stops:
     anywhere costs FALL_COST in the task's unit; a subclass says what it gains (`gain`)."""
 
     after = (("Stand", 2.0), ("WalkFront_S", 2.0))
+    start_at = (0.0, 0.0, 0.0)   # a few metres from the centre spot: no goal in reach
     support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 0.0
     fall_cost_option = False     # FALL_COST is the task's own
@@ -373,6 +384,7 @@ class WalkFrontInterleaved(WalkFront):
     TURN_PASSES = 2              # about a turn of A5's trials (0.4 s an entry); one pass from Stand moves 43 degrees
     FALL_COST = 3.0              # m a fall: more than the whole plan's walking gains at 0.3 m/s
     heading_limit_deg = None     # the plan turns; a walk that twists loses the cosine of its heading instead
+    start_at = (0.0, 0.0, 0.0)   # 7.7 s of walking in four bursts: the goal (9 m on) is out of reach
     support = SUPPORT_FILES + ("turn.skill",)
 
     @property
