@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..runtime import run_many, run_plan
-from .skills import Kick
+from .skills import Kick, WalkFront
 
 LOCO_SECONDS = 15.0
 STOP_SECONDS = 3.0        # of Stand after a walk, turn or side step: the behaviour stops every one
@@ -52,11 +52,13 @@ def check_stand(sim, skills, seeds):
                                               "mean_abs_pitch_deg": _r(np.mean([abs(r.pitch_mean_deg) for r in rs]), 2)})
 
 
-def _loco(sim, skills, name, seeds):
+def _loco(sim, skills, name, seeds, at=(0.0, 0.0, 0.0)):
     """Stand, the skill for LOCO_SECONDS, then Stand again for STOP_SECONDS: the figures are
-    measured over the skill's entry alone; a fall after it is a fall on stopping."""
+    measured over the skill's entry alone; a fall after it is a fall on stopping. `at`: the
+    start (x, y, yaw); a side step or turn from the centre spot meets no goal, a walk starts as
+    the walk tasks do, facing across the field."""
     return run_many(sim, skills, [("Stand", LEAD_IN), (name, LOCO_SECONDS), ("Stand", STOP_SECONDS)], seeds,
-                    recover=False, measure_from=1, measure_to=1)
+                    recover=False, measure_from=1, measure_to=1, at=at)
 
 
 def _common(rs):
@@ -80,7 +82,7 @@ _STOP = f", then {STOP_SECONDS:g} s of Stand without a fall in 9 of 10"
 
 def check_walk(sim, skills, name, seeds, sign):
     runs = len(seeds)
-    rs = _loco(sim, skills, name, seeds)
+    rs = _loco(sim, skills, name, seeds, at=WalkFront.start_at)
     ok, fig = _common(rs)
     speeds = [sign * r.forward_m / r.measured_seconds for r in ok]
     drift = max((r.lateral_drift_m for r in ok), default=float("nan"))

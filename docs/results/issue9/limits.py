@@ -141,13 +141,13 @@ def summarise(task, results, seconds: float) -> dict:
             "pitch_mean_deg": float(np.mean([r.pitch_mean_deg for r in results]))}
 
 
-def record(world, skills, plan, seed: int, walk: str):
+def record(world, skills, plan, seed: int, walk: str, at=(0.0, 0.0, 0.0)):
     """Replay run `seed` of `plan` (Stand, then the walk) with the package's Trial, recording
     every physics step of the walk. The Stand lead-in runs through Trial.play; the walk's cycles
     are computed as Trial.play computes them (player.segment, servo.commands with the run's
     noise) and stepped one physics step at a time."""
     m = world.model
-    world.reset(seed)
+    world.reset(seed, x=at[0], y=at[1], yaw=at[2])     # where the task starts (task.start_at)
     tr = Trial(world, seed, limit_s=sum(s for _, s in plan) + 60.0)
     stand_s, walk_s = plan[0][1], plan[1][1]
     tr.set_skill(skills[plan[0][0]])
@@ -504,7 +504,7 @@ def main() -> None:
         wres = {**w, "runs": a.runs, "plan": plan, "variants": {}}
         per = {}
         for name in VARIANTS:
-            rs = run_many(worlds[name], skills, plan, seeds, recover=task.recover, measure_from=1)
+            rs = run_many(worlds[name], skills, plan, seeds, recover=task.recover, measure_from=1, at=task.start_at)
             per[name] = rs
             wres["variants"][name] = summarise(task, rs, secs)
         # the base variant is what the task itself measures
@@ -520,7 +520,7 @@ def main() -> None:
         for s, r in zip(seeds, per["base"]):
             if r.fell:
                 continue
-            rec = record(base_world, skills, plan, s, w["skill"])
+            rec = record(base_world, skills, plan, s, w["skill"], at=task.start_at)
             if not np.array_equal(rec["torso"], r.final_pos):
                 raise SystemExit(f"{w['skill']} seed {s}: the replay ended at {rec['torso']}, run_many at {r.final_pos}")
             recs.append(rec)
