@@ -68,12 +68,29 @@ def _run(task, space, out: Path, **kw):
         except (OSError, ValueError) as e:
             raise RunError(f"{s}: cannot read it ({e}); move the folder away to run it again") from None
         if not summ.get("interrupted") and summ.get("final"):
+            _same_run(out, summ, task, kw)
             return summ, _read_curve(out / "curve.csv")
     # a run's checkpoint is the first file it writes: a folder without one is not ours to touch
     # (the harness refuses it and names what is there); an old pickle checkpoint is refused unread
     resume = (out / CHECKPOINT).exists() or (out / LEGACY_CHECKPOINT).exists()
     res = optimize(task, space, out=out, resume=resume, **kw)
     return res.summary, res.curve
+
+
+def _same_run(out: Path, summ: dict, task, kw: dict) -> None:
+    """A finished run is reused only if it is the run asked for: the same task (as its
+    summary's task_config records it) and the same algorithm, budget, population, averaging
+    and seed; else RunError naming what differs, as a resume would refuse it."""
+    want = {"task_config": json.loads(json.dumps(task.describe())),
+            **{k: kw[k] for k in ("algo", "budget", "popsize", "avg", "seed") if k in kw}}
+    differs = [k for k, v in want.items() if k in summ and summ[k] != v]
+    if "task_config" in differs:
+        got = summ["task_config"] if isinstance(summ["task_config"], dict) else {}
+        keys = sorted(k for k in set(got) | set(want["task_config"]) if got.get(k) != want["task_config"].get(k))
+        differs = [f"task_config ({', '.join(keys)})" if k == "task_config" else k for k in differs]
+    if differs:
+        raise RunError(f"{out}: a finished run of a different task or settings ({', '.join(differs)} differ); "
+                       "move the folder away to run it again")
 
 
 def _read_curve(path: Path) -> list[dict]:

@@ -102,3 +102,21 @@ def test_fig3a_labels_stay_inside_the_axes():
     for t in texts:
         b = t.get_window_extent()
         assert box.y0 <= b.y0 and b.y1 <= box.y1, t.get_text()
+
+
+def test_a_finished_repetition_of_another_task_is_refused_not_reused(tmp_path):
+    from skilldsl.optimize.compare import compare_algorithms
+    from skilldsl.optimize.harness import RunError
+    from skilldsl.tasks.quadratic import NoisyQuadratic
+
+    class Moved(NoisyQuadratic):               # the same task, started elsewhere (as walk_front since 512607f)
+        def describe(self):
+            return {**super().describe(), "start_at": [0.0, 0.0, 90.0]}
+
+    out = tmp_path / "cmp"
+    _cmp(out, algos=("cma",))
+    rep0 = (out / "cma" / "rep0" / "summary.json").read_text()
+    t = Moved()
+    with pytest.raises(RunError, match=r"cma[/\\]rep0: a finished run of a different task.*task_config \(start_at\)"):
+        compare_algorithms(t, t.space(), budget=16, reps=1, out=out, popsize=4, avg=2, algos=("cma",), quiet=True)
+    assert (out / "cma" / "rep0" / "summary.json").read_text() == rep0      # nothing of it touched
