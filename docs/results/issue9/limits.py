@@ -54,7 +54,7 @@ from skilldsl.tasks import make_task
 ROOT = Path(__file__).resolve().parents[3]
 WALKS = [
     {"skill": "WalkFront_S", "task": "walk_front", "paper_mps": 1.07,
-     "params": "docs/results/issue15/bench-paper-f4-r30/best_params.toml"},
+     "params": "docs/results/issue15/bench-paper-clear/best_params.toml"},
     {"skill": "WalkBack_S", "task": "walk_back", "paper_mps": 1.03,
      "params": "docs/results/issue9/walkback-fc10-15000/distribution_mean.toml"},
 ]
