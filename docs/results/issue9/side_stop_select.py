@@ -10,22 +10,9 @@ Keep the fastest with at most 1 fall and at most 1 veer; it is then measured on 
 import json
 import sys
 
-import numpy as np
-
-from candidates import SELECTION_SEEDS, search_candidates
+from candidates import fastest_passing, measure_candidates
 from skilldsl.tasks import make_task
 
 task, _ = make_task("walk_side", "library/skills/side.skill", "Side_L")
-out = []
-for mean10, (gen, cand), params in search_candidates(sys.argv[1], 12):
-    evs = task.evaluate_many(params, SELECTION_SEEDS)
-    f = [e.fitness for e in evs]
-    falls = sum(e.info["fell"] for e in evs)
-    veers = sum(abs(e.info["turn_deg"]) > 45 for e in evs)
-    out.append({"gen": gen, "cand": cand, "search_mean10": mean10, "mean": float(np.mean(f)),
-                "stderr": float(np.std(f, ddof=1) / np.sqrt(len(f))), "falls": int(falls), "veers": int(veers),
-                "params": params})
-    print(f"gen {gen} cand {cand}: {np.mean(f):.3f} m, falls {falls}, veers {veers}", file=sys.stderr)
-ok = [c for c in out if c["falls"] <= 1 and c["veers"] <= 1]
-best = max(ok, key=lambda c: c["mean"]) if ok else None
-print(json.dumps({"candidates": out, "chosen": best}, indent=1))
+out = measure_candidates(task, sys.argv[1], 12)
+print(json.dumps({"candidates": out, "chosen": fastest_passing(out)}, indent=1))
