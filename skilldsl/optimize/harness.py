@@ -85,6 +85,12 @@ def derive_seed(master: int, *key: int) -> int:
     return int(ss.generate_state(1, np.uint32)[0])
 
 
+def evaluation_seeds(seed: int, runs: int) -> list[int]:
+    """The noise seeds of `evaluate(..., runs=runs, seed=seed)` (`skilldsl evaluate --seed`),
+    seed keys (4, run): no search or re-evaluation of `optimize` uses them."""
+    return [derive_seed(seed, 4, i) for i in range(runs)]
+
+
 # ---------------------------------------------------------------------------------------------
 # Evaluations (run in workers)
 
@@ -1180,7 +1186,7 @@ def evaluate(task, values: dict, *, runs: int = REEVAL_RUNS, seed: int = 0, exec
     own = executor is None
     handle = as_handle(executor) if executor is not None else make_executor(workers)
     try:
-        jobs = [(values, derive_seed(seed, 4, i)) for i in range(runs)]
+        jobs = [(values, s) for s in evaluation_seeds(seed, runs)]
         try:
             res = dispatch(task, jobs, handle)
         except _Partial as p:

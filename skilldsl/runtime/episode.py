@@ -288,9 +288,10 @@ def run_plan(world, skills: Mapping, plan: Sequence[tuple[str, float]], seed: in
     plan entry resumes from its first keyframe while its time lasts; the entry's clock keeps
     running. Without recovery, or when 3 get-up tries fail, the run stops there.
     `start="front"|"back"` starts lying down; `at` = (x, y, yaw in degrees) is where on the
-    field (default: the centre spot, facing the opponent's goal). Displacement, turn and gait statistics are
-    measured from the start of plan entry `measure_from` (negative: counted from the end) to the
-    end of entry `measure_to` (default: the end of the run); falls count over the whole run.
+    field (default: the centre spot, facing the opponent's goal). Displacement, turn and gait
+    statistics are measured from the start of plan entry `measure_from` (negative: counted from
+    the end) to the end of entry `measure_to` (default: the end of the run); falls count over
+    the whole run.
     No run simulates past `limit_s` (default: the plan's seconds + 60 s; never past 600 s)."""
     plan, mi = _check_plan(skills, plan, measure_from)
     mt = _measure_to(plan, measure_to, mi)

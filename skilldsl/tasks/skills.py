@@ -24,6 +24,7 @@ from ..diagnostics import Diagnostic, error
 from .base import Evaluation, Task
 
 SUPPORT_FILES = ("stand.skill", "getup.skill")
+CENTRE_SPOT = (0.0, 0.0, 0.0)   # (x, y, yaw in degrees): the kick-off spot, facing the opponent's goal
 _CACHE: dict = {}          # per process: task key -> _World
 
 
@@ -175,7 +176,7 @@ class SkillTask(Task):
 
     # where the robot starts: (x, y, yaw in degrees) on the field; the centre spot facing the
     # opponent's goal unless a task must keep clear of the goals (WalkFront)
-    start_at = (0.0, 0.0, 0.0)
+    start_at = CENTRE_SPOT
 
     def run(self, x, seed: int):
         from ..runtime import run_plan
@@ -216,7 +217,7 @@ class SkillTask(Task):
                 "base_values": self.base_values,
                 **({"robot": {"file": self.robot[0], "sha1": hashlib.sha1(self.robot[1].encode()).hexdigest()}}
                    if self.robot else {}),
-                **({"start_at": list(self.start_at)} if tuple(self.start_at) != (0.0, 0.0, 0.0) else {})}
+                **({"start_at": list(self.start_at)} if tuple(self.start_at) != CENTRE_SPOT else {})}
 
 
 def _robot_profile(path, robot_type: int):
@@ -307,7 +308,7 @@ class _Stops:
     anywhere costs FALL_COST in the task's unit; a subclass says what it gains (`gain`)."""
 
     after = (("Stand", 2.0), ("WalkFront_S", 2.0))
-    start_at = (0.0, 0.0, 0.0)   # a few metres from the centre spot: no goal in reach
+    start_at = CENTRE_SPOT       # a few metres from the centre spot: no goal in reach
     support = SUPPORT_FILES + ("walk.skill",)
     FALL_COST = 0.0
     fall_cost_option = False     # FALL_COST is the task's own
@@ -384,7 +385,7 @@ class WalkFrontInterleaved(WalkFront):
     TURN_PASSES = 2              # about a turn of A5's trials (0.4 s an entry); one pass from Stand moves 43 degrees
     FALL_COST = 3.0              # m a fall: more than the whole plan's walking gains at 0.3 m/s
     heading_limit_deg = None     # the plan turns; a walk that twists loses the cosine of its heading instead
-    start_at = (0.0, 0.0, 0.0)   # 7.7 s of walking in four bursts: the goal (9 m on) is out of reach
+    start_at = CENTRE_SPOT       # 7.7 s of walking in four bursts: the goal (9 m on) is out of reach
     support = SUPPORT_FILES + ("turn.skill",)
 
     @property

@@ -4,7 +4,7 @@
     for mean10, (gen, cand), params in search_candidates("runs/i9-side-15000", 8, keep=never_fell): ...
     measured = measure_candidates(task, "runs/i9-side-stop-15000", 12)   # each on the 30 selection runs
 
-The selection runs are those of `skilldsl evaluate --seed 1` (derive_seed(1, 4, i)), which no
+The selection runs are those of `skilldsl evaluate --seed 1` (evaluation_seeds(1, 30)), which no
 search, re-evaluation or held-out figure (`--seed 0`, `--seed 7`) uses.
 """
 import collections
@@ -13,9 +13,9 @@ import sys
 
 import numpy as np
 
-from skilldsl.optimize.harness import derive_seed
+from skilldsl.optimize.harness import evaluation_seeds
 
-SELECTION_SEEDS = [derive_seed(1, 4, i) for i in range(30)]
+SELECTION_SEEDS = evaluation_seeds(1, 30)
 
 
 def never_fell(runs) -> bool:

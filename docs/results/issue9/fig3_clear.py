@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from skilldsl.lang.paramfile import read_many  # noqa: E402
-from skilldsl.optimize.harness import derive_seed  # noqa: E402
+from skilldsl.optimize.harness import evaluation_seeds  # noqa: E402
 from skilldsl.resources import library_path  # noqa: E402
 from skilldsl.tasks import make_task  # noqa: E402
 
@@ -34,7 +34,7 @@ RUNS, SEED = 30, 7
 
 def main() -> None:
     old = json.loads((HERE / "results.json").read_text())
-    seeds = [derive_seed(SEED, 4, i) for i in range(RUNS)]
+    seeds = evaluation_seeds(SEED, RUNS)
     out = {"command": "python docs/results/issue9/fig3_clear.py", "runs": RUNS, "seed": SEED,
            "task": "walk_front", "start_at": None, "algorithms": []}
     for a in old["algorithms"]:

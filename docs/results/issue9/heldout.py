@@ -1,5 +1,5 @@
 """Held-out re-evaluation of a skill on its task: the runs of `skilldsl evaluate --runs N --seed S`
-(the same seeds, derive_seed(S, 4, i): never used by `skilldsl optimize --seed S`'s search,
+(the same seeds, evaluation_seeds(S, runs): never used by `skilldsl optimize --seed S`'s search,
 seed or final phases), with every run's figures, including the kick's lateral ball error.
 
     python docs/results/issue9/heldout.py library/skills/kick.skill Kick_L kick [--params P] [--runs 30] [--robot FILE.toml]
@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from skilldsl.lang.paramfile import read_many
-from skilldsl.optimize.harness import derive_seed
+from skilldsl.optimize.harness import evaluation_seeds
 from skilldsl.tasks import make_task
 
 
@@ -34,7 +34,7 @@ def main():
         raise SystemExit("\n".join(map(str, diags)))
     sp = task.space()
     x = sp.mapping(sp.defaults)
-    seeds = [derive_seed(a.seed, 4, i) for i in range(a.runs)]
+    seeds = evaluation_seeds(a.seed, a.runs)
     ev = task.evaluate_many(x, seeds)
     f = np.array([e.fitness for e in ev])
     se = lambda v: float(np.std(v, ddof=1) / math.sqrt(len(v)))

@@ -44,7 +44,7 @@ import mujoco
 
 from skilldsl.files import atomic_write
 from skilldsl.lang.paramfile import read_many
-from skilldsl.optimize.harness import derive_seed
+from skilldsl.optimize.harness import evaluation_seeds
 from skilldsl.resources import library_path
 from skilldsl.robot import load_robot
 from skilldsl.runtime import Trial, run_many
@@ -483,7 +483,7 @@ def main() -> None:
     t0 = time.perf_counter()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    seeds = [derive_seed(a.seed, 4, i) for i in range(a.runs)]
+    seeds = evaluation_seeds(a.seed, a.runs)
     worlds = {name: make_world(name) for name in VARIANTS}
     base_world = worlds["base"]
     try:
