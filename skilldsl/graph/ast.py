@@ -70,7 +70,7 @@ class Require:
     span: Span
 
 
-FALL_DIRECTIONS = ("front", "back", "left", "right", "any")
+FALL_DIRECTIONS = ("front", "back", "left", "right", "any", "first")   # FIRST: not a direction, the skill every fall plays first
 
 
 @dataclass(frozen=True)

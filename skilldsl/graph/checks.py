@@ -152,7 +152,8 @@ def check_falls(agent: AgentGraph) -> list[Diagnostic]:
         rule = next(r for r in agent.fall_rules.values() if r.skill == skill)
         span = rule.skill_span or rule.span
         dirs = ", ".join(d.upper() for d in agent.fall_directions(skill))
-        if back is not None and skill not in back:
+        first_only = agent.fall_directions(skill) == ["first"]   # hands over to a get-up, not by a route
+        if back is not None and skill not in back and not first_only:
             succ = [s for s in agent.successors(skill) if s != skill]
             hint = (f"from '{skill}' the agent can only go on to {', '.join(succ)}, none of which leads back"
                     if succ else f"add a transition out of it, e.g. {skill} -> {init}")

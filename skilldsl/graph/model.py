@@ -100,7 +100,7 @@ class Edge:
 class FallRule:
     """`ON FALL <direction> -> <skill>`: on a fall in that direction, from any skill, switch at
     once to the get-up `skill`."""
-    direction: str                   # "front" | "back" | "left" | "right" | "any"
+    direction: str                   # "front" | "back" | "left" | "right" | "any" | "first"
     skill: str
     span: Span                       # the ON FALL line
     skill_span: Span | None = None   # the get-up's name on that line
@@ -164,6 +164,14 @@ class AgentGraph:
         if side and str(side).lower() in self.fall_rules:
             return self.fall_rules[str(side).lower()].skill
         rule = self.fall_rules.get(str(direction).lower()) or self.fall_rules.get("any")
+        return rule.skill if rule is not None else None
+
+    @property
+    def first_on_fall(self) -> str | None:
+        """The skill of `ON FALL FIRST -> skill`: played on every fall before any get-up, so that
+        the get-up is chosen (`getup_for`) by how the robot lies once it has come to rest, not by
+        the way it was falling when the detector tripped. None without that rule."""
+        rule = self.fall_rules.get("first")
         return rule.skill if rule is not None else None
 
     @property

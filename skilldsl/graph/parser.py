@@ -64,7 +64,7 @@ def _syntax_error(path: str, lineno: int, line: str, exc) -> Diagnostic:
         end = col + 1
     first = line.split("#", 1)[0].split()
     if first and first[0].upper() == "ON":
-        hint = "a fall rule reads: ON FALL FRONT|BACK|LEFT|RIGHT|ANY -> GetUpSkill"
+        hint = "a fall rule reads: ON FALL FRONT|BACK|LEFT|RIGHT|ANY|FIRST -> GetUpSkill"
     elif first and first[0].upper() not in {"AGENT", "USE", "INITIAL", "SKILL", "REQUIRE", "BEHAVIOUR",
                                             "BEHAVIOR"} and "->" not in line:
         hint = ("a line is one of: AGENT name, USE \"files\" | names, INITIAL skill, "
@@ -175,6 +175,9 @@ class _LineBuilder(Transformer):
 
     def fall_any(self, ch):
         return "any"
+
+    def fall_first(self, ch):
+        return "first"
 
     def _keyword_span(self, direction: str) -> Span | None:
         import re

@@ -13,6 +13,9 @@ on a fall the machine switches at once, from whatever skill, to the get-up the a
 `ON FALL` rule names for the fall's direction. A finished get-up is left along its route to the
 INITIAL skill (GetUp_Front -> Stand), which plays for `settle` seconds; the robot upright by
 then, the behaviour takes over; still lying, the get-up for the direction it lies in is tried again, up to `max_getups` times in a row.
+With an `ON FALL FIRST -> skill` rule the machine plays that skill first on every fall (a pose
+held while the body comes to rest) and then chooses the get-up by how the robot lies at rest,
+sides included; that first skill is not a get-up try.
 The behaviour is not asked while a recovery plays out.
 
 Between decision points the skill plays open loop, so each stretch is rolled out in C by the
@@ -165,6 +168,7 @@ class SkillMachine:
         self.entered_by: tuple | None = None
         self.tries = 0
         self.phase: str | None = None        # None, or a recovery in progress: "getup" | "settle"
+        self.at_rest_pending = False         # the ON FALL FIRST skill plays; the get-up is chosen after it
         self.settle_end_k = 0
         self.settle_cycles = max(1, int(round(settle / self.cycle)))
         self.trial.set_skill(self.skills[self.current])
@@ -246,8 +250,13 @@ class SkillMachine:
         if g is None:
             tr.stuck = f"fell to the {direction} in {self.current}; the agent has no get-up for it"
             return False
-        self.tries = 1
         self.phase = "getup"
+        first = self.agent.first_on_fall
+        if first is not None:
+            self.tries, self.at_rest_pending = 0, True
+            self.switch(first, "fall")
+            return True
+        self.tries = 1
         self.switch(g, "fall")
         return True
 
@@ -257,6 +266,22 @@ class SkillMachine:
         upright by the fall detector; still lying then, the get-up for the direction it lies in
         is tried again. False when the robot is stuck (no get-up, or too many tries)."""
         tr = self.trial
+        if self.phase == "getup" and tr.player.done and self.at_rest_pending:
+            self.at_rest_pending = False
+            if tr.falls.lying:                  # at rest now: the get-up for the way it lies
+                direction = tr.falls.direction or "front"
+                g = self.agent.getup_for(direction, side=tr.falls.side)
+                if g is None:
+                    self.trace.stuck = f"lying ({direction}) with no get-up for it"
+                    return False
+                self.tries = 1
+                self.switch(g, "fall, at rest")
+                return True
+            if self.current != self.agent.initial:   # came to rest upright: no get-up, to INITIAL
+                self.switch(self.agent.initial, "recovered")
+            self.phase = "settle"
+            self.settle_end_k = tr.k + self.settle_cycles
+            return True
         if self.phase == "getup" and tr.player.done:
             hop = self.route.get((self.current, self.agent.initial))
             if hop is not None and hop != self.current:

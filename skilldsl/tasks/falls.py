@@ -9,9 +9,11 @@ by a harder one. In a sequence case the first pass through the sequence is playe
 of the time, so falls of the skills' own (the transitions, the noise) are collected too (marked
 `natural`). At the fall cycle the state is kept (a `Fall`: the world's snapshot and the
 controller's commanded pose), and the get-up runs from there exactly as the skill machine
-(skilldsl.runtime.machine) runs it: at once, the get-up for the detector's direction
-(GetUp_Front / GetUp_Back), then Stand for SETTLE (0.5 s); up = the detector no longer says
-lying then. One try counts; the machine's retries (up to MAX_GETUPS) are reported besides.
+(skilldsl.runtime.machine) runs it under A0's fall rules: first GetUp_Settle (A0's `ON FALL
+FIRST` rule: a pose held while the body comes to rest), then the get-up for the way the robot
+lies at rest (GetUp_Front from the front, GetUp_Back from the back or a side), then Stand for
+SETTLE (0.5 s); up = the detector no longer says lying then. `--first none` chooses the get-up
+at the fall cycle instead, by the detector's direction then (the rules before ON FALL FIRST). One try counts; the machine's retries (up to MAX_GETUPS) are reported besides.
 
 Per side (issue 9: get-ups "from the front, the back and either side"): the sideways falls are
 split by the side they lean to at the fall (`Fall.side`, the summary's `by_side`), and for each
@@ -45,6 +47,8 @@ import numpy as np
 from ..runtime.episode import GETUP, Trial, cycles_for, cycles_to_done, getup_key
 from ..runtime.falls import angles_from_quat
 from ..runtime.machine import MAX_GETUPS, SETTLE
+
+FIRST = "GetUp_Settle"   # A0's ON FALL FIRST rule: played on every fall before the get-up is chosen
 
 SKILLS = ("WalkFront_S", "WalkBack_S", "Turn_L", "Turn_R", "Side_L", "Side_R", "Kick_L", "Stand")
 CASES = SKILLS + ("sequence",)
@@ -252,8 +256,9 @@ def resume(world, fall: Fall) -> Trial:
 
 
 def get_up(world, skills: Mapping, fall: Fall, *, settle: float = SETTLE, max_getups: int = MAX_GETUPS,
-           retries: bool = True, stay: float = STAY) -> GetUpResult:
-    """The machine's recovery from `fall`: the get-up for the fall's direction at once, then
+           retries: bool = True, stay: float = STAY, first: str | None = FIRST) -> GetUpResult:
+    """The machine's recovery from `fall`: `first` (the ON FALL FIRST skill; None: none) and then
+    the get-up for the way the robot lies, else the get-up for the fall's direction at once; then
     Stand for `settle` s; still lying, the get-up for the direction it lies in again, up to
     `max_getups` tries (only with `retries`). Up after the first try, Stand goes on for `stay`
     s more to see whether the robot falls again (`stays_up`)."""
@@ -261,7 +266,12 @@ def get_up(world, skills: Mapping, fall: Fall, *, settle: float = SETTLE, max_ge
     cyc = tr.cycle
     settle_n = max(1, int(round(settle / cyc)))
     direction = fall.getup_key
-    first = GETUP[direction]
+    if first is not None:
+        tr.set_skill(skills[first])
+        tr.play(cycles_to_done(skills[first], cyc))
+        if tr.falls.lying:          # at rest: the get-up for the way it lies (a robot up already is
+            direction = getup_key(tr.falls)   # not met here: the settle pose keeps it on the ground)
+    chosen = GETUP[direction]
     up1, up_after, end = False, None, (None, 0.0, 0.0)
     tries = tries_up = 0
     while tries < max_getups:
@@ -290,14 +300,14 @@ def get_up(world, skills: Mapping, fall: Fall, *, settle: float = SETTLE, max_ge
     stays = False
     if up1:
         stays = tr.play(cycles_for(stay, cyc), stop_at_fall=True) is None and not tr.stopped
-    return GetUpResult(fall, first, up1, tries_up, up_after, stays, end[0], round(end[1], 1), round(end[2], 1))
+    return GetUpResult(fall, chosen, up1, tries_up, up_after, stays, end[0], round(end[1], 1), round(end[2], 1))
 
 
 def measure(world, skills: Mapping, seeds: Iterable[int], cases: Sequence[str] = CASES,
-            falls: Sequence[Fall] | None = None, retries: bool = True) -> list[GetUpResult]:
+            falls: Sequence[Fall] | None = None, retries: bool = True, first: str | None = FIRST) -> list[GetUpResult]:
     if falls is None:
         falls = collect(world, skills, seeds, cases)
-    return [get_up(world, skills, f, retries=retries) for f in falls]
+    return [get_up(world, skills, f, retries=retries, first=first) for f in falls]
 
 
 def _row(rs: Sequence[GetUpResult]) -> dict:
@@ -425,6 +435,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--robot-type", type=int, default=0)
     ap.add_argument("--format", choices=("text", "json"), default="text")
     ap.add_argument("--show-failures", action="store_true", help="one line per failed get-up (text format)")
+    ap.add_argument("--first", default=FIRST, metavar="SKILL",
+                    help=f"the skill every fall plays before the get-up is chosen by how the robot lies at rest "
+                         f"(A0's ON FALL FIRST rule; default {FIRST}); 'none': choose at the fall cycle")
     ap.add_argument("--no-clean-sides", action="store_true",
                     help="skip the clean starts lying on the left and on the right side (one per seed and side)")
     a = ap.parse_args(argv)
@@ -433,6 +446,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if a.params and not a.skills:
         ap.error("--params sets the PARAMs of the --skills files: give --skills too")
     skills = _skills(a.skills, a.robot_type, a.params)
+    first = None if a.first.lower() == "none" else a.first
+    if first is not None and first not in skills:
+        ap.error(f"--first {a.first}: no such skill (the library's and --skills files' are: "
+                 f"{', '.join(sorted(skills))})")
     t0 = time.perf_counter()
     seeds = parse_seeds(a.seeds)
     falls = collect(world, skills, seeds, a.cases)
@@ -444,10 +461,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         runs.append((f"get-ups: {a.compare}", other))
     out = []
     for title, sk in runs:
-        s = summary(measure(world, sk, (), falls=falls))
-        s.update(getups=title, seeds=a.seeds)
+        s = summary(measure(world, sk, (), falls=falls, first=first))
+        s.update(getups=title, seeds=a.seeds, first=first)
         if starts:
-            s["clean_sides"] = side_summary(measure(world, sk, (), falls=starts))
+            s["clean_sides"] = side_summary(measure(world, sk, (), falls=starts, first=first))
         out.append(s)
     wall = round(time.perf_counter() - t0, 1)
     if a.format == "json":

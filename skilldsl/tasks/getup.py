@@ -71,7 +71,8 @@ class GetUp(SkillTask):
         from . import falls as F
         pool = self.pool()
         fall = pool[int(seed) % len(pool)]
-        r = F.get_up(self._world().sim, self.compile_skills(x), fall, retries=False)
+        # the get-up chosen at the fall cycle, as the pool above (no ON FALL FIRST skill before it)
+        r = F.get_up(self._world().sim, self.compile_skills(x), fall, retries=False, first=None)
         ok = bool(r.up and r.stays_up)
         fitness = 1.0 - TIME_WEIGHT * float(r.up_after) if ok else 0.0
         return Evaluation(fitness, {"fell": not ok, "falls": int(not ok), "up": bool(r.up), "stays_up": bool(r.stays_up),

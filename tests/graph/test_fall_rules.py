@@ -94,6 +94,17 @@ def test_fall_rules_model(write_agent):
     assert g.behaviour is None
 
 
+def test_first_rule_is_played_first_and_covers_no_direction(write_agent):
+    g = agent(write_agent, HEAD + "on fall first -> GetUp_B\n" + FALLS)
+    assert g.first_on_fall == "GetUp_B" and g.fall_rules["first"].span.line == 5
+    assert g.getup_for("left") is None and g.getup_for("back") == "GetUp_B"
+    assert "first" in g.fall_directions("GetUp_B")
+    only = agent(write_agent, HEAD + "ON FALL FIRST -> GetUp_F\nGetUp_F -> Stand\n", "only.agent")
+    assert only.getup_for("front") is None
+    assert "G194" in codes(check(only))          # a FIRST rule alone does not cover a fall
+    assert agent(write_agent, GOOD).first_on_fall is None
+
+
 def test_any_rule_covers_every_direction(write_agent):
     g = agent(write_agent, HEAD + "ON FALL ANY -> GetUp_B\nON FALL FRONT -> GetUp_F\nGetUp_F -> Stand\n"
               "GetUp_B -> Stand\n")
@@ -237,7 +248,7 @@ def test_library_agents_have_getups_and_a_behaviour(name, behaviour):
     g = load_agent(library_path("agents", f"{name}.agent"))
     assert [d for d in check(g) if d.is_error] == []
     assert g.getup_for("front") == "GetUp_Front" and g.getup_for("back") == "GetUp_Back"
-    assert g.getups == ["GetUp_Front", "GetUp_Back"]
+    assert g.getups == ["GetUp_Settle", "GetUp_Front", "GetUp_Back"] and g.first_on_fall == "GetUp_Settle"
     assert g.behaviour.name == "DriveBallToGoal"
     assert g.behaviour.path.resolve() == library_path("behaviours", behaviour).resolve()
     assert runnable_diagnostics(g) == []
@@ -293,7 +304,7 @@ def test_decouple_keeps_fall_and_behaviour_lines():
     res = decouple_text(a1, "WalkFront_S", "WalkFront_F")
     assert res.ok
     kept = [ln for ln in a1.file.text.splitlines() if ln.startswith(("ON FALL", "BEHAVIOUR", "GetUp_"))]
-    assert len(kept) == 7 and all(ln in res.text.splitlines() for ln in kept)      # 4 ON FALL, BEHAVIOUR, 2 edges
+    assert len(kept) == 8 and all(ln in res.text.splitlines() for ln in kept)      # 5 ON FALL, BEHAVIOUR, 2 edges
 
 
 def test_decouple_round_trip_keeps_the_rules(tmp_path):

@@ -29,8 +29,10 @@ def test_every_route_is_legal_and_shortest(a2):
     import networkx as nx
     g = a2.graph
     getups = set(a2.getups)
-    assert getups == {"GetUp_Front", "GetUp_Back"}
+    assert getups == {"GetUp_Settle", "GetUp_Front", "GetUp_Back"}
     for a in a2.nodes:
+        if a == a2.first_on_fall:         # left for the get-up chosen at rest, not by a route
+            continue
         for b in a2.nodes:
             if b in getups and a != b:    # entered on a fall only (ON FALL), never by a route
                 with pytest.raises(NoRoute):

@@ -36,7 +36,7 @@ def check_trace(agent, machine, trace):
     dur = durations(machine)
     t_enter = 0.0
     for t, a, b, reason in trace.transitions:
-        if reason in ("fall", "retry"):
+        if reason in ("fall", "retry", "fall, at rest"):
             assert b in agent.getups
         else:
             assert (a, b) in agent.edges, (a, b, reason)
@@ -102,6 +102,28 @@ def test_fall_runs_the_agents_getup_then_stand(world):
     assert fall_rows and fall_rows[0]["to"] == "GetUp_Front"
 
 
+@pytest.mark.parametrize("lying", ["front", "back"])
+def test_on_fall_first_plays_before_the_getup_chosen_at_rest(world, lying):
+    """ON FALL FIRST: every fall plays that skill first (not a get-up try), then the get-up for
+    the way the robot lies once it is over; the get-up is then left for Stand as usual."""
+    ag = agent_of("USE GetUp_Settle\nON FALL FIRST -> GetUp_Settle\n" + FALLS
+                  + "USE Stand, WalkFront_S\nINITIAL Stand\nStand <-> WalkFront_S\n")
+    assert ag.first_on_fall == "GetUp_Settle" and "GetUp_Settle" in ag.getups
+    assert ag.getup_for("front") == "GetUp_Front"          # FIRST is no direction's get-up
+    world.reset(0, lying=lying)
+    m = SkillMachine(ag, world, seed=0)
+    tr = m.run(lambda v: "Stand", until_s=14.0)
+    (t0, a0, b0, r0), (t1, a1, b1, r1), (t2, a2, b2, r2) = tr.transitions[:3]
+    assert (a0, b0, r0) == ("Stand", "GetUp_Settle", "fall")
+    getup = {"front": "GetUp_Front", "back": "GetUp_Back"}[lying]
+    assert (a1, b1, r1) == ("GetUp_Settle", getup, "fall, at rest")
+    settle = sum(k.wait for k in m.skills["GetUp_Settle"].keyframes)
+    assert t1 - t0 == pytest.approx(settle, abs=CYCLE + EPS)
+    assert (a2, b2, r2) == (getup, "Stand", "recovered")
+    assert len(tr.falls) == 1 and tr.stuck is None and not m.trial.falls.lying
+    check_trace(ag, m, tr)
+
+
 def test_no_getup_for_the_direction_ends_the_run(world):
     ag = agent_of("USE Stand, WalkFront_S, GetUp_Front\nON FALL FRONT -> GetUp_Front\nGetUp_Front -> Stand\n"
                   "INITIAL Stand\nStand <-> WalkFront_S\n")
@@ -133,7 +155,7 @@ def test_stats_file_draws(world, tmp_path):
     assert not [d for d in diags if d.severity == "error"]
     drawn = sum(v.get("count", 0) for v in stats.values()) + sum(v.get("count", 0) for v in stats.fall_switches.values())
     assert drawn == sum(tr.counts.values())
-    assert set(stats.fall_switches) == {(a, b) for _, a, b, r in tr.transitions if r == "fall"}
+    assert set(stats.fall_switches) == {(a, b) for _, a, b, r in tr.transitions if r.startswith("fall")}
 
 
 def test_same_seed_same_trace_per_cycle_or_segments(world):

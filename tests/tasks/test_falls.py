@@ -28,7 +28,7 @@ def test_falls_of_both_directions_and_a_getup_to_upright(world, skills):
     back = next(f for f in falls if f.direction == "back")
     r = F.get_up(world, skills, back)
     assert r.getup == "GetUp_Back" and r.up and r.tries == 1
-    assert 0 < r.up_after <= skills["GetUp_Back"].duration + 0.5 + 1e-9
+    assert 0 < r.up_after <= skills[F.FIRST].duration + skills["GetUp_Back"].duration + 0.5 + 1e-9
     pos, _ = world.torso_pose()
     assert pos[2] > 0.8 * world.robot.standing_torso_z
     # the same fall twice gives the same result (the state and the noise stream travel with it)
@@ -69,16 +69,20 @@ def test_the_recovery_is_the_skill_machines(world, skills):
         tr = m.run(lambda v: "Stand", until_s=20.0, on_segment=watch)
         fall = state["fall"]
         assert fall is not None and tr.falls, tr.transitions
-        t_fall, _, g, why = tr.transitions[0]
-        assert why == "fall" and t_fall == pytest.approx(fall.t)
+        # A0's ON FALL FIRST rule: GetUp_Settle at the fall, then the get-up for the way it lies at rest
+        t_fall, _, first, why = tr.transitions[0]
+        assert why == "fall" and first == F.FIRST == ag.first_on_fall and t_fall == pytest.approx(fall.t)
+        t_rest, a, g, why = tr.transitions[1]
+        settle_s = cycles_to_done(m.skills[first], m.cycle) * m.cycle
+        assert (a, why) == (first, "fall, at rest") and t_rest == pytest.approx(t_fall + settle_s)
         r = F.get_up(world, m.skills, fall)
         assert r.getup == g
         seen.add(g)
-        tries = sum(1 for _, _, _, why in tr.transitions if why in ("fall", "retry"))
+        tries = sum(1 for _, _, _, why in tr.transitions if why in ("fall, at rest", "retry"))
         assert r.tries == (tries if tr.stuck is None else 0)
         if r.tries == 1:
             t_up = next(t for t, a, b, why in tr.transitions if why == "recovered")
-            assert t_up == pytest.approx(t_fall + cycles_to_done(m.skills[g], m.cycle) * m.cycle)
+            assert t_up == pytest.approx(t_rest + cycles_to_done(m.skills[g], m.cycle) * m.cycle)
     assert seen == {"GetUp_Front", "GetUp_Back"}
 
 
@@ -90,3 +94,18 @@ def test_getups_succeed_in_29_of_30_from_realistic_falls(world, skills):
         row = s["by_direction"][d]
         assert row["falls"] >= 30, s
         assert row["up_one_try"] >= math.ceil(29 / 30 * row["falls"]), (d, row, s["failures"])
+    # and per side (A0's ON FALL FIRST: the get-up chosen once the robot is at rest)
+    for side in ("left (sideways)", "right (sideways)"):
+        row = s["by_side"][side]
+        assert row["falls"] >= 30, s["by_side"]
+        assert row["up_one_try"] >= math.ceil(29 / 30 * row["falls"]), (side, row)
+
+
+@pytest.mark.slow
+def test_choosing_the_getup_at_rest_beats_choosing_it_while_falling(world, skills):
+    """The same held-out falls, the get-up chosen at the fall cycle (no FIRST skill): the
+    sideways falls to the left are where that loses (docs/skills.md, "Settle first")."""
+    falls = F.collect(world, skills, HELD_OUT, ("Side_L",))
+    at_rest = F.summary(F.measure(world, skills, (), falls=falls, retries=False))
+    falling = F.summary(F.measure(world, skills, (), falls=falls, retries=False, first=None))
+    assert at_rest["all"]["up_one_try"] > falling["all"]["up_one_try"], (at_rest["all"], falling["all"])

@@ -77,7 +77,8 @@ def test_lying_on_a_side_start(world, skills, side, sign):
 def test_side_start_picks_the_machines_getup(world):
     """A0's skill machine started lying on a side switches, on the first cycle, to the get-up
     side_start's fall names: lying squarely on a side, the detector says so and A0's ON FALL
-    LEFT/RIGHT rule (GetUp_Back) applies, whatever front/back it also says."""
+    LEFT/RIGHT rule (GetUp_Back) applies, whatever front/back it also says (after GetUp_Settle,
+    A0's ON FALL FIRST rule, when the robot still lies on that side)."""
     from skilldsl.graph.load import load_agent_text
     from skilldsl.runtime.machine import SkillMachine
     ag = load_agent_text(Path("library/agents/A0.agent").read_text(), "library/agents/A0.agent",
@@ -85,10 +86,11 @@ def test_side_start_picks_the_machines_getup(world):
     for seed, side in ((100, "left"), (100, "right"), (103, "left")):
         F.lie_on_side(world, seed, side)
         m = SkillMachine(ag, world, seed=seed)
-        tr = m.run(lambda v: "Stand", until_s=0.1)
+        tr = m.run(lambda v: "Stand", until_s=2.0)
         f = F.side_start(world, m.skills, seed, side)
         assert f.lies_on == side and ag.getup_for(f.direction, side=f.lies_on) == "GetUp_Back"
-        assert tr.transitions[0] == (pytest.approx(f.t), "Stand", "GetUp_Back", "fall")
+        assert tr.transitions[0] == (pytest.approx(f.t), "Stand", F.FIRST, "fall")      # ON FALL FIRST
+        assert tr.transitions[1][1:] == (F.FIRST, "GetUp_Back", "fall, at rest")       # still on that side
 
 
 @pytest.mark.slow
@@ -98,8 +100,8 @@ def test_each_side_gets_up_from_clean_starts(world, skills):
     not: it ends on the back, then GetUp_Back's retry gets it up.)"""
     starts = F.side_starts(world, skills, HELD_OUT)
     s = F.side_summary(F.measure(world, skills, (), falls=starts))
-    back = F.side_summary([F.get_up(world, skills, dataclasses.replace(f, direction="back"), retries=False)
-                           for f in starts])
+    back = F.side_summary([F.get_up(world, skills, dataclasses.replace(f, direction="back"), retries=False,
+                                     first=None) for f in starts])       # GetUp_Back at once
     for side in F.SIDES:
         assert s[side]["falls"] == 30
         assert s[side]["up_within_retries"] >= 29, (side, s[side])
