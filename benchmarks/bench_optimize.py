@@ -18,6 +18,13 @@
         also loses M metres (`skilldsl optimize --fall-cost`; the speed printed is then of the
         penalised metres). --seed S: the search's seed (default 0).
 
+    python benchmarks/bench_optimize.py overhead [--evals 30]
+        Where one walk_front evaluation's time goes on one core: wall time per evaluation, the part
+        inside mujoco.rollout (the physics, in C), and the Python around it, split by the
+        controller's and the world's functions (the servo's speed cap, command noise, fall scan,
+        observations, world reset, ...). Each function is timed by a wrapper, which adds about a
+        microsecond a call.
+
     python benchmarks/bench_optimize.py trial [--repeats 5]
         Wall time per simulated second of a time-to-score-length trial (60 s: walks, turns, side
         steps, a kick, transitions, and a fall with its get-up) against a 15 s walk_front run.
@@ -116,6 +123,65 @@ def throughput(n_evals: int, repeats: int = 5):
     return out
 
 
+def overhead(n_evals: int):
+    """Per walk_front evaluation: total wall time, time in mujoco.rollout, and the Python parts."""
+    import functools
+
+    from mujoco import rollout
+
+    from skilldsl.runtime import episode as E
+    from skilldsl.runtime import servo as S
+    from skilldsl.sim import simulator as SM
+
+    acc: dict[str, float] = {}
+
+    def timed(owner, name, label):
+        f = getattr(owner, name)
+
+        @functools.wraps(f)
+        def g(*a, **k):
+            t = time.perf_counter()
+            try:
+                return f(*a, **k)
+            finally:
+                acc[label] = acc.get(label, 0.0) + time.perf_counter() - t
+        setattr(owner, name, g)
+        return f
+
+    parts = [(rollout, "rollout", "mujoco.rollout (physics, in C)"),
+             (SM.Simulator, "rollout", "Simulator.rollout (with mujoco.rollout)"),
+             (S.Servo, "commands", "servo: clamp and speed cap"),
+             (S.CommandNoise, "block", "servo: command noise"),
+             (E.Trial, "_detect", "fall scan of each segment"),
+             (SM.Simulator, "_observations", "observations from the rollout's states"),
+             (SM.Simulator, "reset", "world reset"),
+             (SM.Simulator, "snapshot", "snapshots before each segment"),
+             (E, "_finish", "measuring the run (RunResult)")]
+    task = _task()
+    space = task.space()
+    values = space.mapping(space.defaults)
+    task.evaluate(values, 0)                       # compile and build once, as a worker does
+    orig = [timed(o, n, lab) for o, n, lab in parts]
+    try:
+        acc.clear()
+        t0 = time.perf_counter()
+        for i in range(n_evals):
+            task.evaluate(values, 1000 + i)
+        total = time.perf_counter() - t0
+    finally:
+        for (o, n, _), f in zip(parts, orig):
+            setattr(o, n, f)
+    per = {k: v / n_evals * 1000 for k, v in acc.items()}
+    phys = per.get(parts[0][2], 0.0)
+    tot = total / n_evals * 1000
+    print(f"one walk_front evaluation, {n_evals} evaluations on one core: {tot:.2f} ms wall, "
+          f"{phys:.2f} ms in mujoco.rollout, {tot - phys:.2f} ms ({(tot - phys) / tot:.1%}) around it")
+    for k, v in sorted(per.items(), key=lambda kv: -kv[1]):
+        if k != parts[0][2]:
+            print(f"  {k:42s} {v:6.2f} ms")
+    return {"total_ms": tot, "rollout_ms": phys, "parts_ms": per}
+
+
 def _walk_controls(task, values):
     """(initial state, controls (1, steps, nu)) of one walk_front evaluation that does not fall,
     recorded from the rollout calls it makes."""
@@ -199,6 +265,8 @@ def main():
     t = sub.add_parser("throughput")
     t.add_argument("--evals", type=int, default=20, help="evaluations per block")
     t.add_argument("--repeats", type=int, default=5, help="interleaved blocks per worker count")
+    ov = sub.add_parser("overhead")
+    ov.add_argument("--evals", type=int, default=30)
     tr = sub.add_parser("trial")
     tr.add_argument("--repeats", type=int, default=5)
     p = sub.add_parser("paper")
@@ -214,6 +282,8 @@ def main():
     a = ap.parse_args()
     if a.what == "throughput":
         throughput(a.evals, a.repeats)
+    elif a.what == "overhead":
+        overhead(a.evals)
     elif a.what == "trial":
         trial(a.repeats)
     else:

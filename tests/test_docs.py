@@ -225,6 +225,8 @@ def _run_slow_sh(cmd: str) -> tuple[int, str]:
         cmd = re.sub(r"--evals \d+", "--evals 4", cmd)
         cmd += "" if "--evals" in cmd else " --evals 4"
         cmd = re.sub(r"--repeats \d+", "--repeats 1", cmd) if "--repeats" in cmd else cmd + " --repeats 1"
+    if "bench_optimize.py overhead" in cmd:
+        cmd = re.sub(r"--evals \d+", "--evals 3", cmd) if "--evals" in cmd else cmd + " --evals 3"
     if "skilldsl optimize" in cmd or "skilldsl compare-algorithms" in cmd or "bench_optimize.py paper" in cmd:
         for opt, v in (("--budget", "8"), ("--popsize", "4"), ("--avg", "1")):
             if opt not in cmd:
