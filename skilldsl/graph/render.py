@@ -286,7 +286,11 @@ def context(agent: AgentGraph, stats: dict | None = None) -> dict:
         label = ", ".join(dirs)
         total = getup_totals.get(getup)
         if total is not None:
-            label += f" ({total:g} fall{'' if total == 1 else 's'})"
+            # with ON FALL FIRST the falls go to its skill; the others count the switches after it
+            # (the get-up chosen at rest) and the retries
+            first = agent.first_on_fall is None or getup == agent.first_on_fall
+            label += (f" ({total:g} fall{'' if total == 1 else 's'})" if first
+                      else f" ({total:g} switch{'' if total == 1 else 'es'})")
         falls.append({"dst": getup, "directions": dirs, "label": label, "count": total,
                       "known": getup in ids, "lines": [agent.fall_rules[d].span.line for d in dirs]})
     legend = ("Double border: INITIAL skill. Thick border: the skill has its own (optimised) parameter set. "
@@ -295,11 +299,16 @@ def context(agent: AgentGraph, stats: dict | None = None) -> dict:
     if falls:
         legend += (f" Dashed arrows from \u201c{FALL_NODE}\u201d: on a fall in that direction the agent switches "
                    "at once, from whatever skill, to that get-up (ON FALL).")
+        if agent.first_on_fall is not None:
+            legend += (f" “first”: every fall plays {agent.first_on_fall} first; the direction "
+                       "arrows then apply to the way the robot lies once at rest (ON FALL FIRST).")
     notes = []
     if len(stats):
         notes.append("Edge labels: transitions counted / fall rate, from the stats file (red: 5% falls or more).")
     if getup_totals:
-        notes.append("Get-up arrows: the falls that switched to each get-up.")
+        notes.append("Get-up arrows: the falls that switched to each get-up." if agent.first_on_fall is None else
+                     f"Get-up arrows: the falls that switched to {agent.first_on_fall}, and the switches from it "
+                     "to each get-up (with the retries).")
     if skill_stats:
         notes.append("Skill labels: share of the run's time in the skill, and the falls in it.")
     stats_note = " ".join(notes)

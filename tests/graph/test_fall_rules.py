@@ -538,3 +538,21 @@ def test_svg_through_graphviz_draws_the_fall_rules(base, stats_file):
     stats, _ = load_stats(stats_file(MACHINE_STATS), base)
     svg = render(base, "svg", stats)
     assert "on a fall (any skill)" in svg and "front (5 falls)" in svg
+
+
+def test_first_rule_drawing_counts_falls_into_it_and_switches_out(tmp_path, stats_file):
+    """With ON FALL FIRST the falls go into its skill; the direction arrows count the switches
+    from it to the get-up chosen at rest (and retries), and the legend says so."""
+    text = (Path(__file__).parent / "fixtures" / "base.agent").read_text().replace(
+        "ON FALL FRONT -> GetUp_F", "ON FALL FIRST -> GetUp_B\nON FALL FRONT -> GetUp_F")
+    fx = Path(__file__).parent / "fixtures"
+    g = load_agent_text(text, str(fx / "first.agent"), base_dir=fx)
+    assert [d for d in check(g) if d.is_error] == [] and g.first_on_fall == "GetUp_B"
+    rows = [{"from": "Walk", "to": "GetUp_B", "count": 3, "reason": "fall"},
+            {"from": "GetUp_B", "to": "GetUp_F", "count": 2, "reason": "fall"}]
+    stats, diags = load_stats(stats_file({"transitions": rows}), g)
+    assert diags == []
+    md = render(g, "md", stats)
+    assert "first, back (3 falls)" in md and "front (2 switches)" in md
+    assert "the switches from it to each get-up" in md
+    assert "every fall plays GetUp_B first" in render(g, "html", stats)
