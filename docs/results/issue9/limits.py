@@ -32,7 +32,6 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import platform
 import subprocess
 import time
@@ -43,6 +42,7 @@ import numpy as np
 import mujoco
 
 from skilldsl.files import atomic_write
+from skilldsl.tasks.score_outputs import save_figure
 from skilldsl.lang.paramfile import read_many
 from skilldsl.optimize.harness import evaluation_seeds
 from skilldsl.resources import library_path
@@ -350,10 +350,7 @@ def figure(path: Path, figs: dict) -> None:
     fig.suptitle("Commanded vs achieved joint angles (first held-out run, walk time "
                  f"{FIG_FROM_S:.2f}-{FIG_FROM_S + 0.64:.2f} s)", fontsize=11)
     fig.tight_layout()
-    tmp = path.with_name("." + path.name + ".part.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    save_figure(fig, path)             # atomic, and closes the figure
 
 
 def fmt(v, p=3):

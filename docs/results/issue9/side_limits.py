@@ -36,7 +36,6 @@ import argparse
 import importlib.util
 import json
 import math
-import os
 import platform
 import subprocess
 import sys
@@ -48,6 +47,7 @@ import numpy as np
 import mujoco
 
 from skilldsl.files import atomic_write
+from skilldsl.tasks.score_outputs import save_figure
 from skilldsl.optimize.harness import evaluation_seeds
 from skilldsl.resources import library_path
 from skilldsl.runtime import run_many
@@ -252,10 +252,7 @@ def figure(path, f, gait_s):
     fig.suptitle(f"Side_L: commanded vs achieved joint angles (first held-out run, side-walk time "
                  f"{FIG_FROM_S:.2f}-{FIG_FROM_S + 2 * gait_s:.2f} s)", fontsize=11)
     fig.tight_layout()
-    tmp = path.with_name("." + path.name + ".part.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    save_figure(fig, path)             # atomic, and closes the figure
 
 
 def fig_data(world, rec, gait_s):
