@@ -68,6 +68,15 @@ LAG_MAX = 32                 # physics steps searched for the lag (160 ms at 5 m
 FIG_FROM_S = 5.12            # s into the walk where the figure's two gait cycles start
 
 
+def git_commit() -> str:
+    """The checkout's short commit, or "unknown" (no git, not a checkout)."""
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                              text=True, timeout=10).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
 def se(v) -> float:
     v = np.asarray(v, dtype=float)
     return float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else 0.0
@@ -483,11 +492,7 @@ def main() -> None:
     seeds = evaluation_seeds(a.seed, a.runs)
     worlds = {name: make_world(name) for name in VARIANTS}
     base_world = worlds["base"]
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                text=True).stdout.strip() or "unknown"
-    except OSError:
-        commit = "unknown"
+    commit = git_commit()
     cap_deg = math.degrees(base_world.robot.control.max_speed * 0.08)
     res = {"runs": a.runs, "seed": a.seed, "seeds": seeds, "commit": commit, "python": platform.python_version(),
            "mujoco": mujoco.__version__, "cap_deg_per_keyframe": cap_deg, "variant_notes": VARIANT_NOTE,

@@ -421,11 +421,7 @@ def main():
     plan, meas = task.plan(), task._measured()
     worlds = {name: L.make_world(name) for name in L.VARIANTS}
     base_world = worlds["base"]
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                text=True).stdout.strip() or "unknown"
-    except OSError:
-        commit = "unknown"
+    commit = L.git_commit()
     res = {"skill": SKILL, "task": TASK, "paper_mps": PAPER_MPS, "runs": a.runs, "seed": a.seed, "seeds": seeds,
            "commit": commit, "python": platform.python_version(), "mujoco": mujoco.__version__, "plan": plan,
            "cap_deg_per_s": math.degrees(base_world.robot.control.max_speed), "variant_notes": L.VARIANT_NOTE,
