@@ -300,7 +300,7 @@ def context(agent: AgentGraph, stats: dict | None = None) -> dict:
         legend += (f" Dashed arrows from \u201c{FALL_NODE}\u201d: on a fall in that direction the agent switches "
                    "at once, from whatever skill, to that get-up (ON FALL).")
         if agent.first_on_fall is not None:
-            legend += (f" “first”: every fall plays {agent.first_on_fall} first; the direction "
+            legend += (f" \u201cfirst\u201d: every fall plays {agent.first_on_fall} first; the direction "
                        "arrows then apply to the way the robot lies once at rest (ON FALL FIRST).")
     notes = []
     if len(stats):

@@ -33,7 +33,6 @@ import dataclasses
 import json
 import math
 import platform
-import subprocess
 import time
 from pathlib import Path
 
@@ -41,6 +40,7 @@ import numpy as np
 
 import mujoco
 
+from skilldsl.commands.score import git_commit
 from skilldsl.files import atomic_write
 from skilldsl.tasks.score_outputs import save_figure
 from skilldsl.lang.paramfile import read_many
@@ -66,15 +66,6 @@ SLIP_LOAD_N = 2.0            # N: a foot bears load when its contact normal forc
 SLIP_FAST = 0.05             # m/s: "slipping" threshold for the stance foot
 LAG_MAX = 32                 # physics steps searched for the lag (160 ms at 5 ms)
 FIG_FROM_S = 5.12            # s into the walk where the figure's two gait cycles start
-
-
-def git_commit() -> str:
-    """The checkout's short commit, or "unknown" (no git, not a checkout)."""
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, timeout=10).stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 def se(v) -> float:
@@ -492,7 +483,7 @@ def main() -> None:
     seeds = evaluation_seeds(a.seed, a.runs)
     worlds = {name: make_world(name) for name in VARIANTS}
     base_world = worlds["base"]
-    commit = git_commit()
+    commit = git_commit() or "unknown"
     cap_deg = math.degrees(base_world.robot.control.max_speed * 0.08)
     res = {"runs": a.runs, "seed": a.seed, "seeds": seeds, "commit": commit, "python": platform.python_version(),
            "mujoco": mujoco.__version__, "cap_deg_per_keyframe": cap_deg, "variant_notes": VARIANT_NOTE,

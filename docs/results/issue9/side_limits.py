@@ -46,6 +46,7 @@ import numpy as np
 
 import mujoco
 
+from skilldsl.commands.score import git_commit
 from skilldsl.files import atomic_write
 from skilldsl.tasks.score_outputs import save_figure
 from skilldsl.optimize.harness import evaluation_seeds
@@ -421,7 +422,7 @@ def main():
     plan, meas = task.plan(), task._measured()
     worlds = {name: L.make_world(name) for name in L.VARIANTS}
     base_world = worlds["base"]
-    commit = L.git_commit()
+    commit = git_commit() or "unknown"
     res = {"skill": SKILL, "task": TASK, "paper_mps": PAPER_MPS, "runs": a.runs, "seed": a.seed, "seeds": seeds,
            "commit": commit, "python": platform.python_version(), "mujoco": mujoco.__version__, "plan": plan,
            "cap_deg_per_s": math.degrees(base_world.robot.control.max_speed), "variant_notes": L.VARIANT_NOTE,
