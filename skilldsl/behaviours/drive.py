@@ -62,6 +62,7 @@ _TABLE = [
     _p("dribble_lateral", 0.1, 0.0, 0.3, "m", "dribble (walk into the ball) when the ball is within this of the robot's centre line (0: never dribble)"),
     _p("dribble_heading_deg", 20.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
     _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
+    _p("dribble_fast_dist", 0.0, 0.0, 9.0, "m", "dribble with the fast walk (walk_front_fast) while the ball is farther than this from the goal and the heading within fast_heading_deg of the kick direction (0: always the slow walk)"),
     _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
@@ -323,6 +324,9 @@ class DriveBallToGoal:
         if self._dribble:
             self._kick = False
             self._align_dir = 0
+            if ("walk_front_fast" in S and P["dribble_fast_dist"] > 0.0 and math.hypot(AIM[0] - bx, AIM[1] - by) > P["dribble_fast_dist"]
+                    and abs(e_u) <= P["fast_heading_deg"]):
+                return self._say("dribble", S["walk_front_fast"])
             return self._say("dribble", S["walk_front"])
         c = P["foot_bias_m"]                                 # the line's side, shifted by the bias
         if self._foot is None or (self._foot == "left" and lat > c + 0.05) or (self._foot == "right" and lat < c - 0.05):

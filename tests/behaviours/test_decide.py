@@ -157,6 +157,29 @@ def test_aligned_with_ball_ahead_dribbles(beh):
     assert beh.state == "dribble"
 
 
+def test_dribble_with_the_fast_walk_only_when_asked_far_from_goal_and_on_course(beh_fast):
+    ball = (5.0, 0.0)                            # 4.5 m from the aim, lined up
+    beh_fast.p["settle_s"] = 0.0
+    assert beh_fast.decide_on(view(), pct(4.7, 0.0, 0.0, ball)) == "WalkFront_S"     # the default: 0, never
+    assert beh_fast.state == "dribble"
+    beh_fast.p["dribble_fast_dist"] = 2.0
+    assert beh_fast.decide_on(view(), pct(4.7, 0.0, 0.0, ball)) == "WalkFront_F"
+    assert beh_fast.state == "dribble"
+    # heading off the kick direction by more than fast_heading_deg (12): still a dribble, slow
+    assert beh_fast.decide_on(view(), pct(4.7, 0.0, 15.0, ball)) == "WalkFront_S"
+    assert beh_fast.state == "dribble"
+    # the ball within dribble_fast_dist of the goal: slow again
+    near = (8.0, 0.0)
+    assert beh_fast.decide_on(view(), pct(7.7, 0.0, 0.0, near)) == "WalkFront_S"
+    assert beh_fast.state == "dribble"
+
+
+def test_dribble_fast_needs_the_role(beh):
+    beh.p["dribble_fast_dist"] = 2.0
+    assert beh.decide_on(view(), pct(4.7, 0.0, 0.0, (5.0, 0.0))) == "WalkFront_S"
+    assert beh.state == "dribble"
+
+
 def test_positioning_branches_in_the_papers_order(beh):
     beh.p["dribble_lateral"] = 0.0
     ball = (5.0, 0.0)
