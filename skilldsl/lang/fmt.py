@@ -159,6 +159,20 @@ def _place_comments(out: list[str], trailing: list[_Trailing]) -> None:
                     g.append(t)
                     by_line[t.line] = g
                     break
+    # A lone padded comment goes two spaces after its code. Where that puts it within NEAR of a
+    # neighbouring block, the formatted text's next reading finds it in that block: it joins now,
+    # so that formatting twice changes nothing.
+    for t in trailing:
+        g = by_line.get(t.line)
+        if g is not None and len(g) == 1:
+            col = len(t.code) + 2
+            for n in (t.line - 1, t.line + 1):
+                h = by_line.get(n)
+                if h is not None and len(h) > 1 and h[0].skill == t.skill and max(abs(col - u.col) for u in h) <= NEAR:
+                    t.col = col
+                    h.append(t)
+                    by_line[t.line] = h
+                    break
     for t in trailing:
         g = by_line.get(t.line)
         if g is None or len(g) < 2:   # a lone padded comment is aligned with nothing

@@ -56,6 +56,20 @@ def test_code_longer_than_the_column_pushes_the_whole_group():
     assert a == b == len("setTarget llj3 (1 + 2 + 3 + 4 + 5 + 6)") + 2
 
 
+def test_a_padded_comment_just_past_a_block_joins_it_and_formatting_twice_changes_nothing():
+    # the last comment is 5 columns past the block (NEAR is 4), padded by 4: alone it goes two
+    # spaces after its code, 3 columns past the block, where the next formatting finds it in the
+    # block. It must join at once (found in library/skills/stop.skill).
+    src = ("SKILL A\nPARAM $a = 1 RANGE 0 2 SIGMA 1    # one\n"
+           "PARAM $b = 1 RANGE 0 2 SIGMA 1    # two\n"
+           "PARAM $long_n = 1 RANGE 0 2 SIGMA 1    # three\n"
+           "KEYFRAME 1\nsetTarget llj3 $a\nwait 0.1\n")
+    out = format_text(src)
+    assert format_text(out) == out
+    a, b, c = cols(out, "PARAM")
+    assert a == b == c == len("PARAM $long_n = 1 RANGE 0 2 SIGMA 1") + 2
+
+
 def test_the_library_is_formatted():
     from pathlib import Path
     root = Path(__file__).resolve().parents[2]
