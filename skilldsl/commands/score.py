@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 from .. import interrupts
+from ..provenance import git_commit
 from .argtypes import SEED, positive, whole
 from .report import fail, use_color
 
@@ -394,21 +395,6 @@ def _version() -> str | None:
     try:
         return version("skilldsl")
     except PackageNotFoundError:
-        return None
-
-
-def git_commit() -> str | None:
-    """The commit of the skilldsl checkout (with "+dirty" when it has changes), or None."""
-    import subprocess
-    here = Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
-        if head.returncode != 0:
-            return None
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
-                               capture_output=True, text=True, timeout=5)
-        return head.stdout.strip() + ("+dirty" if dirty.returncode == 0 and dirty.stdout.strip() else "")
-    except (OSError, subprocess.SubprocessError):
         return None
 
 

@@ -49,6 +49,7 @@ import numpy as np
 
 from .. import interrupts
 from ..params import ParamSpace
+from ..provenance import git_commit
 from . import checkpoint as ckpt
 from .algorithms import make_algorithm
 from .checkpoint import CHECKPOINT, FORMAT, LEGACY_CHECKPOINT
@@ -1049,6 +1050,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                          "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0),
                          **({"finalists": finalists} if finalists else {})})
     rep = as_progress(progress)
+    commit = git_commit()           # the code this process runs (a resumed run: the last part's)
     outdir = Path(out) if out is not None else None
     store = CheckpointStore(outdir)
     state = store.open(config, resume)
@@ -1141,7 +1143,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         "eval_timeout_s": float(eval_timeout) if eval_timeout else None,
         "wall_seconds": time.perf_counter() - run.t_start,
         "unit": task.unit, "interrupted": interrupted, "answer": answer_label,
-        "params": answer, "task_config": task.describe(),
+        "params": answer, "task_config": task.describe(), "git_commit": commit,
     }
     if state.get("replays"):
         summary["replays"] = state["replays"]

@@ -18,6 +18,8 @@ def test_optimize_writes_a_run_folder_and_resume_of_a_finished_run_is_a_no_op(tm
     s = json.loads((out / "summary.json").read_text())
     assert s["task"] == "kick" and s["evaluations"] == 4 and s["final"]["runs"] == 10
     assert "falls" in s["final"]
+    from skilldsl.provenance import git_commit
+    assert s["git_commit"] == git_commit()                  # the code that made it (None outside a checkout)
     assert (out / "command.txt").read_text().startswith("skilldsl optimize ")
     assert main(argv) == 2                                   # the folder holds a run: refused
     assert "already holds a run" in capsys.readouterr().err

@@ -40,7 +40,7 @@ import numpy as np
 
 import mujoco
 
-from skilldsl.commands.score import git_commit
+from skilldsl.provenance import git_commit
 from skilldsl.files import atomic_write
 from skilldsl.tasks.score_outputs import save_figure
 from skilldsl.lang.paramfile import read_many
