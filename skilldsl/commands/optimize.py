@@ -281,6 +281,15 @@ def cmd_optimize(args) -> int:
         if any(same_file(Path(args.out) / n, p) for n in _OWN_FILES):
             return fail(f"{p} is one of the files the run writes in {args.out}: refusing to overwrite it; "
                         "copy it elsewhere first")
+    if getattr(args, "out_agent", None):      # refused now, not after the run (issue 12: nothing lost)
+        from ..files import OutputRefused
+        from ..graph.decouple import check_out_agent
+        behaviour = args.skill == "behaviour"
+        try:
+            check_out_agent(args.skillfile, args.out_agent, node=None if behaviour else args.skill,
+                            behaviour=behaviour or bool(_thresholds(args)))
+        except (OSError, ValueError, OutputRefused) as e:
+            return fail(f"--out-agent {args.out_agent}: {e}")
     try:
         handle = _executor(args)
     except (RuntimeError, OSError, ValueError) as e:
@@ -350,8 +359,9 @@ def _thresholds(args) -> tuple[str, ...]:
 def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int:
     """A skill optimised with some thresholds: the node's parameter file, a behaviour file (the
     agent's own thresholds with the new values) and the agent reading both. The node's file and
-    an intermediate agent are written first, then the behaviour's and the agent; the
-    intermediate agent is removed, and on a failure nothing stays."""
+    an intermediate agent are written first (with copies of the files the agent must carry into
+    its folder), then the behaviour's and the agent; the intermediate agent is removed, and on a
+    failure only those copies stay."""
     from ..files import OutputRefused
     from ..graph.decouple import with_behaviour, with_params
     from ..tasks.score import _scoring

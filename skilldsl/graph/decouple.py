@@ -130,6 +130,67 @@ def _rebase_edits(stmts, rebase, inline, skip=()) -> None:
         inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
 
 
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+        return True
+    except ValueError:
+        return False
+
+
+def _carry_edits(stmts, src_dir: Path, out_dir: Path, inline, skip=(), taken=()) -> list[tuple[Path, str]]:
+    """Rebase the agent's relative USE, WITH and BEHAVIOUR paths from src_dir to out_dir, as
+    _rebase_edits does, except that a file the rebased path would reach outside out_dir (and
+    outside the library) is copied beside the new agent and named by its file name: score and
+    optimize read only the agent's folder and the library (G005), so the new agent must carry
+    what it reads to be ready for the next step. Returns the copies to write, (path, text).
+    Raises ValueError for a USE glob that would leave out_dir, or two such files of one name."""
+    from ..resources import library_path
+    if Path(src_dir).resolve() == Path(out_dir).resolve():
+        return []
+    lib = library_path()
+    strings = [(it.value, it.span, True) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
+    strings += [(st.params, st.params_span, False) for st in stmts if isinstance(st, Alias) and st.params is not None]
+    strings += [(st.path, st.path_span, False) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
+    copies: dict[str, tuple[Path, Path]] = {}
+    names = {Path(t).name for t in taken}
+    for value, span, is_use in strings:
+        if Path(value).is_absolute() or span in skip:
+            continue
+        target = Path(src_dir) / value
+        if _inside(target, out_dir) or _inside(target, lib):
+            new = os.path.relpath(target.resolve(), Path(out_dir).resolve()).replace(os.sep, "/")
+        else:
+            if is_use and any(c in value for c in "*?["):
+                raise ValueError(f'USE "{value}" is a glob outside {out_dir}: the new agent could not read '
+                                 "it there (G005); copy those skill files beside it first, or write it in "
+                                 f"{src_dir}")
+            name = target.name
+            seen = copies.get(name)
+            if (seen is not None and seen[0].resolve() != target.resolve()) or (seen is None and name in names):
+                raise ValueError(f"two files the new agent reads are named {name} ({value} and another): "
+                                 f"it cannot carry both into {out_dir}; write it in {src_dir}")
+            copies[name] = (target, Path(out_dir) / name)
+            new = name
+        inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
+    out = []
+    for target, dest in copies.values():
+        try:
+            text = target.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ValueError(f"cannot carry {target} beside the new agent: {exc}") from None
+        if dest.exists():
+            try:
+                same = dest.read_text(encoding="utf-8") == text
+            except (OSError, UnicodeDecodeError):
+                same = False
+            if not same:
+                raise ValueError(f"{dest} exists and differs from {target}, which the new agent reads: "
+                                 "refusing to overwrite it; write the new agent in another folder")
+        out.append((dest, text))
+    return out
+
+
 def _apply(lines, inline, inserts, nl) -> str:
     lines = list(lines)
     for ln, edits in inline.items():
@@ -199,13 +260,43 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
             return max((s.span.line for s in stmts if isinstance(s, types)), default=0)
         after = last_line(Alias) or last_line(Initial) or last_line(Use) or last_line(AgentDecl)
         inserts.append((after, f'SKILL {node} WITH "{with_path}"'))
-    _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
+    carried = _carry_edits(stmts, src.parent, out.parent, inline, skip, taken=[ppath, out])
     text = with_comment(_apply(lines, inline, inserts, nl), comment)
     inputs = agent_inputs(agent)
     header = note or f"{node}'s own values under agent {out.stem} (from agent {agent.name})"
     vals = {k: float(v) for k, v in dict(values).items()}
-    write_all([(ppath, format_toml(vals, header)), (out, text)], inputs, newline="")
+    write_all([(ppath, format_toml(vals, header)), *carried, (out, text)], inputs, newline="")
     return out, ppath
+
+
+def check_out_agent(agent_path: str | Path, out_agent: str | Path, *, node: str | None = None,
+                    behaviour: bool = False, allow=()) -> None:
+    """What with_params (`node`), with_behaviour (`behaviour`) or both (a skill with thresholds)
+    would refuse once the run is over, checked before it starts: the new agent's name, a file it
+    would write onto one the agent reads (its own parameter file beside the source agent, say),
+    and the files it must carry. Raises ValueError or files.OutputRefused; writes nothing."""
+    from ..files import check_outputs
+    from .load import load_agent
+    src, out = Path(agent_path), Path(out_agent)
+    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
+        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    agent = load_agent(src, allow=allow)
+    if node is not None and (agent.nodes.get(node) is None or agent.nodes[node].loaded is None):
+        raise ValueError(f"agent {agent.name} has no skill '{node}'")
+    if behaviour and (agent.behaviour is None or agent.behaviour.path is None):
+        raise ValueError(f"agent {agent.name} has no BEHAVIOUR file to start from")
+    outputs = [out.parent / params_file_name(node)] if node is not None else []
+    if behaviour:
+        outputs.append(out.parent / f"behaviour_{out.stem.lower()}.toml")
+    if node is not None and behaviour:
+        outputs.append(out.with_name(f"{out.stem}_skill.agent"))
+    stmts = agent.file.statements
+    skip = {st.params_span for st in stmts if isinstance(st, Alias) and node is not None and st.name.text == node
+            and st.params_span is not None}            # the node's own file: the new one replaces it
+    if behaviour:
+        skip |= {st.path_span for st in stmts if isinstance(st, BehaviourStmt) and st.path_span is not None}
+    carried = _carry_edits(stmts, src.parent, out.parent, {}, skip, taken=[*outputs, out])
+    check_outputs([*outputs, *(p for p, _ in carried), out], agent_inputs(agent))
 
 
 def _new_errors(agent: AgentGraph, new_text: str, params_with: str, rebase) -> list[Diagnostic]:
@@ -334,10 +425,10 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
             skip.add(st.path_span)
             sp = st.path_span
             inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
-    _rebase_edits(stmts, (src.parent, out.parent), inline, skip)
+    carried = _carry_edits(stmts, src.parent, out.parent, inline, skip, taken=[bpath, out])
     agent_text = with_comment(_apply(af.text.splitlines(), inline, [], nl), comment)
     inputs = agent_inputs(agent)
-    write_all([(bpath, text), (out, agent_text)], inputs, newline="")
+    write_all([(bpath, text), *carried, (out, agent_text)], inputs, newline="")
     return out, bpath
 
 

@@ -163,3 +163,70 @@ def test_optimize_a_node_with_thresholds_writes_both_files_and_the_agent(tmp_pat
     assert main(["optimize", "library/skills/walk.skill", "--skill", "WalkFront_S", "--thresholds", "settle_s",
                  "--out", str(tmp_path / "r2")]) != 0
     assert "--thresholds needs an .agent" in capsys.readouterr().err
+
+
+def _local_agent(folder: Path) -> Path:
+    """A0 with a skill file and a parameter file of its own beside it, and the library's
+    behaviour by its absolute path."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "mystop.skill").write_text(Path("library/skills/stop.skill").read_text().replace("SKILL WalkStop", "SKILL MyStop"))
+    (folder / "wb.toml").write_text("[params]\nb_lhip1 = -3.5\n")
+    text = Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/")
+    text = text.replace("INITIAL Stand\n", 'USE "mystop.skill"\nINITIAL Stand\nSKILL WalkBack_S WITH "wb.toml"\n')
+    text += "Stand -> MyStop\nMyStop -> Stand\n"
+    (folder / "A.agent").write_text(text)
+    g = load_agent(folder / "A.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
+    return folder / "A.agent"
+
+
+def test_the_next_agent_in_another_folder_carries_the_files_it_reads(tmp_path):
+    src = _local_agent(tmp_path / "src")
+    a, p = with_params(src, "WalkFront_S", {"lhip1": 41.5}, tmp_path / "next" / "A1.agent")
+    # score and optimize read only an agent's folder and the library (G005): it must load there
+    g = load_agent(a)
+    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
+    assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["A1.agent", "mystop.skill", "walk_front_s.toml", "wb.toml"]
+    assert '"../' not in a.read_text()
+    assert g.nodes["WalkBack_S"].params == {"b_lhip1": -3.5} and "MyStop" in g.nodes
+    assert g.nodes["WalkFront_S"].params == {"lhip1": 41.5}
+    # the library stays where it is
+    assert g.behaviour.path.resolve() == (Path("library/behaviours") / "drive_ball_to_goal.toml").resolve()
+
+
+def test_a_carried_file_never_replaces_a_different_one(tmp_path):
+    src = _local_agent(tmp_path / "src")
+    (tmp_path / "next").mkdir()
+    (tmp_path / "next" / "wb.toml").write_text("[params]\nb_lhip1 = 7\n")
+    with pytest.raises(ValueError, match="wb.toml exists and differs"):
+        with_params(src, "WalkFront_S", {"lhip1": 41.5}, tmp_path / "next" / "A1.agent")
+    assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["wb.toml"]
+    assert (tmp_path / "next" / "wb.toml").read_text() == "[params]\nb_lhip1 = 7\n"
+
+
+def test_an_out_agent_that_would_be_refused_is_refused_before_the_run(tmp_path, capsys):
+    src = _local_agent(tmp_path / "src")
+    (tmp_path / "src" / "walk_front_s.toml").write_text("[params]\nlhip1 = 40\n")
+    src.write_text(src.read_text().replace('SKILL WalkBack_S WITH "wb.toml"\n',
+                                           'SKILL WalkBack_S WITH "wb.toml"\nSKILL WalkFront_S WITH "walk_front_s.toml"\n'))
+    # beside the source agent the answer's walk_front_s.toml would be written onto the one it reads
+    out = tmp_path / "run"
+    rc = main(["optimize", str(src), "--skill", "WalkFront_S", "--budget", "2", "--popsize", "2", "--avg", "1",
+               "--cap", "3", "--workers", "1", "-q", "--out", str(out), "--out-agent", str(tmp_path / "src" / "A1.agent")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--out-agent" in err and "walk_front_s.toml" in err
+    assert not out.exists()                                  # nothing was run
+
+
+def test_the_nodes_own_file_is_replaced_not_carried(tmp_path):
+    from skilldsl.graph.decouple import check_out_agent
+    src = _local_agent(tmp_path / "src")
+    (tmp_path / "src" / "walk_front_s.toml").write_text("[params]\nlhip1 = 40\n")
+    src.write_text(src.read_text().replace('SKILL WalkBack_S WITH "wb.toml"\n',
+                                           'SKILL WalkBack_S WITH "wb.toml"\nSKILL WalkFront_S WITH "walk_front_s.toml"\n'))
+    out = tmp_path / "next" / "A1.agent"
+    check_out_agent(src, out, node="WalkFront_S")           # the run would be let through ...
+    a, p = with_params(src, "WalkFront_S", {"lhip1": 41.5}, out)    # ... and its answer written
+    assert load_agent(a).nodes["WalkFront_S"].params == {"lhip1": 41.5}
+    assert "lhip1 = 41.5" in p.read_text()
+    assert (tmp_path / "src" / "walk_front_s.toml").read_text() == "[params]\nlhip1 = 40\n"
