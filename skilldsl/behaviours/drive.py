@@ -324,8 +324,8 @@ class DriveBallToGoal:
         if self._dribble:
             self._kick = False
             self._align_dir = 0
-            if ("walk_front_fast" in S and P["dribble_fast_dist"] > 0.0 and math.hypot(AIM[0] - bx, AIM[1] - by) > P["dribble_fast_dist"]
-                    and abs(e_u) <= P["fast_heading_deg"]):
+            far = math.hypot(AIM[0] - bx, AIM[1] - by) > P["dribble_fast_dist"]    # the ball from the goal
+            if "walk_front_fast" in S and P["dribble_fast_dist"] > 0.0 and far and abs(e_u) <= P["fast_heading_deg"]:
                 return self._say("dribble", S["walk_front_fast"])
             return self._say("dribble", S["walk_front"])
         c = P["foot_bias_m"]                                 # the line's side, shifted by the bias

@@ -363,7 +363,7 @@ def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int
     its folder), then the behaviour's and the agent; the intermediate agent is removed, and on a
     failure only those copies stay."""
     from ..files import OutputRefused
-    from ..graph.decouple import with_behaviour, with_params
+    from ..graph.decouple import skill_stage_agent, with_behaviour, with_params
     from ..tasks.score import _scoring
     out = Path(args.out_agent)
     vals = summary["params"]
@@ -371,7 +371,7 @@ def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int
     thr = {**_scoring(args.skillfile, False)[2].spec.values, **{k: vals[k] for k in thresholds if k in vals}}
     written = []
     try:
-        written += with_params(args.skillfile, args.skill, own, out.with_name(f"{out.stem}_skill.agent"))
+        written += with_params(args.skillfile, args.skill, own, skill_stage_agent(out))
         agent_path, behaviour_path = with_behaviour(
             written[0], thr, out, origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}",
             comment=comment)

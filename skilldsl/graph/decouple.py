@@ -31,6 +31,25 @@ _KEYWORDS = {"AGENT", "USE", "INITIAL", "SKILL", "WITH", "REQUIRE", "FROM", "ONL
              "ON", "FALL", "BEHAVIOUR", "BEHAVIOR"}
 
 
+def _check_agent_file_name(out: Path) -> None:
+    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
+        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+
+
+def behaviour_file_for(out_agent: str | Path) -> Path:
+    """Where with_behaviour writes a new agent's behaviour file by default: behaviour_NAME.toml
+    beside it."""
+    out = Path(out_agent)
+    return out.parent / f"behaviour_{out.stem.lower()}.toml"
+
+
+def skill_stage_agent(out_agent: str | Path) -> Path:
+    """The intermediate agent of a skill optimised with thresholds (NAME_skill.agent beside the
+    new agent): its skill's file is written first, then the behaviour's from it."""
+    out = Path(out_agent)
+    return out.with_name(f"{out.stem}_skill.agent")
+
+
 def params_file_name(name: str) -> str:
     """WalkFront_F -> walk_front_f.toml"""
     snake = re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name).lower()
@@ -115,27 +134,25 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
     return Decoupled(new_text, values, params_with, _new_errors(agent, new_text, params_with, rebase))
 
 
+def _path_strings(stmts) -> list[tuple[str, object, bool]]:
+    """The agent file's relative-path strings: (value, span, is a USE path) of its USE paths,
+    WITH parameter files and BEHAVIOUR file."""
+    out = [(it.value, it.span, True) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
+    out += [(st.params, st.params_span, False) for st in stmts if isinstance(st, Alias) and st.params is not None]
+    out += [(st.path, st.path_span, False) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
+    return out
+
+
 def _rebase_edits(stmts, rebase, inline, skip=()) -> None:
     """Edits that make the relative paths of USE, WITH and BEHAVIOUR strings point at the same
     files from rebase[1] as they did from rebase[0] (spans in `skip` are left to the caller)."""
     if rebase is None or Path(rebase[0]).resolve() == Path(rebase[1]).resolve():
         return
-    strings = [(it.value, it.span) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
-    strings += [(st.params, st.params_span) for st in stmts if isinstance(st, Alias) and st.params is not None]
-    strings += [(st.path, st.path_span) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
-    for value, span in strings:
+    for value, span, _ in _path_strings(stmts):
         if Path(value).is_absolute() or span in skip:
             continue
         new = os.path.relpath(Path(rebase[0]).resolve() / value, Path(rebase[1]).resolve()).replace(os.sep, "/")
         inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    try:
-        path.resolve().relative_to(folder.resolve())
-        return True
-    except ValueError:
-        return False
 
 
 def _carry_edits(stmts, src_dir: Path, out_dir: Path, inline, skip=(), taken=()) -> list[tuple[Path, str]]:
@@ -145,23 +162,20 @@ def _carry_edits(stmts, src_dir: Path, out_dir: Path, inline, skip=(), taken=())
     optimize read only the agent's folder and the library (G005), so the new agent must carry
     what it reads to be ready for the next step. Returns the copies to write, (path, text).
     Raises ValueError for a USE glob that would leave out_dir, or two such files of one name."""
-    from ..resources import library_path
+    from .load import _MAGIC, _inside, _roots
     if Path(src_dir).resolve() == Path(out_dir).resolve():
         return []
-    lib = library_path()
-    strings = [(it.value, it.span, True) for st in stmts if isinstance(st, Use) for it in st.items if it.kind == "path"]
-    strings += [(st.params, st.params_span, False) for st in stmts if isinstance(st, Alias) and st.params is not None]
-    strings += [(st.path, st.path_span, False) for st in stmts if isinstance(st, BehaviourStmt) and st.path is not None]
+    roots = _roots(Path(out_dir), ())        # what the loader lets the new agent read (G005)
     copies: dict[str, tuple[Path, Path]] = {}
     names = {Path(t).name for t in taken}
-    for value, span, is_use in strings:
+    for value, span, is_use in _path_strings(stmts):
         if Path(value).is_absolute() or span in skip:
             continue
         target = Path(src_dir) / value
-        if _inside(target, out_dir) or _inside(target, lib):
+        if _inside(target, roots):
             new = os.path.relpath(target.resolve(), Path(out_dir).resolve()).replace(os.sep, "/")
         else:
-            if is_use and any(c in value for c in "*?["):
+            if is_use and _MAGIC.search(value):
                 raise ValueError(f'USE "{value}" is a glob outside {out_dir}: the new agent could not read '
                                  "it there (G005); copy those skill files beside it first, or write it in "
                                  f"{src_dir}")
@@ -232,8 +246,7 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
     if n is None or n.loaded is None:
         raise ValueError(f"agent {agent.name} has no skill '{node}'")
     out = Path(out_agent)
-    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
-        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    _check_agent_file_name(out)
     ppath = Path(params) if params is not None else out.parent / params_file_name(node)
     with_path = os.path.relpath(ppath, out.parent).replace(os.sep, "/")
     af = agent.file
@@ -278,8 +291,7 @@ def check_out_agent(agent_path: str | Path, out_agent: str | Path, *, node: str 
     from ..files import check_outputs
     from .load import load_agent
     src, out = Path(agent_path), Path(out_agent)
-    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
-        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    _check_agent_file_name(out)
     agent = load_agent(src, allow=allow)
     if node is not None and (agent.nodes.get(node) is None or agent.nodes[node].loaded is None):
         raise ValueError(f"agent {agent.name} has no skill '{node}'")
@@ -287,9 +299,9 @@ def check_out_agent(agent_path: str | Path, out_agent: str | Path, *, node: str 
         raise ValueError(f"agent {agent.name} has no BEHAVIOUR file to start from")
     outputs = [out.parent / params_file_name(node)] if node is not None else []
     if behaviour:
-        outputs.append(out.parent / f"behaviour_{out.stem.lower()}.toml")
+        outputs.append(behaviour_file_for(out))
     if node is not None and behaviour:
-        outputs.append(out.with_name(f"{out.stem}_skill.agent"))
+        outputs.append(skill_stage_agent(out))
     stmts = agent.file.statements
     skip = {st.params_span for st in stmts if isinstance(st, Alias) and node is not None and st.name.text == node
             and st.params_span is not None}            # the node's own file: the new one replaces it
@@ -391,9 +403,8 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
     if ref is None or ref.path is None:
         raise ValueError(f"agent {agent.name} has no BEHAVIOUR file to start from")
     out = Path(out_agent)
-    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
-        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
-    bpath = Path(params) if params is not None else out.parent / f"behaviour_{out.stem.lower()}.toml"
+    _check_agent_file_name(out)
+    bpath = Path(params) if params is not None else behaviour_file_for(out)
     try:
         old = tomllib.loads(Path(ref.path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
@@ -504,8 +515,7 @@ def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tup
     if bad:
         raise ValueError(f"{src}: {bad[0].message}")
     out = Path(out_agent)
-    if out.suffix.lower() != ".agent" or not _NAME.match(out.stem):
-        raise ValueError(f"{out}: the new agent's file must be NAME.agent with NAME a valid agent name")
+    _check_agent_file_name(out)
     files: list[tuple[Path, str]] = []
     written: dict[str, Path] = {}
     names = list(agent.nodes)
