@@ -63,6 +63,8 @@ _TABLE = [
     _p("dribble_heading_deg", 20.0, 0.0, 45.0, "deg", "... and heading and robot-ball line both within this of the kick direction"),
     _p("dribble_dist", 0.6, 0.15, 1.0, "m", "... and the ball at most this far ahead"),
     _p("dribble_fast_dist", 0.0, 0.0, 9.0, "m", "dribble with the fast walk (walk_front_fast) while the ball is farther than this from the goal and the heading within fast_heading_deg of the kick direction (0: always the slow walk)"),
+    _p("curve_deg", 0.0, 0.0, 45.0, "deg", "walking to a target with its bearing off by more than this (and no turn under way), walk a curve towards it (walk_curve_left/right; 0: never)"),
+    _p("dribble_curve_deg", 0.0, 0.0, 45.0, "deg", "dribbling with the heading off the kick direction by more than this, walk a curve back to it (walk_curve_left/right; 0: never)"),
     _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
@@ -81,9 +83,10 @@ MEANING: dict[str, str] = {p.name: m for p, m in _TABLE}
 ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold_2": "align_deg",
            "threshold_3": "lateral_m"}
 
-ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "turn_left", "turn_right",
-         "side_left", "side_right", "kick_left", "kick_right")
-OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast")
+ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left",
+         "walk_curve_right", "turn_left", "turn_right", "side_left", "side_right", "kick_left", "kick_right")
+OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left", "walk_curve_right")
+WALK_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right", "walk_back", "walk_back_fast")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
@@ -145,7 +148,7 @@ class DriveBallToGoal:
         stand settle_s in between."""
         S, wait = self.skills, self.p["settle_s"]
         turns = {S["turn_left"], S["turn_right"]}
-        walks = {S[r] for r in ("walk_front", "walk_front_fast", "walk_back", "walk_back_fast") if r in S}
+        walks = {S[r] for r in WALK_ROLES if r in S}
         if wait > 0.0 and ((view.skill in turns and want in walks) or (view.skill in walks and want in turns)):
             return S["stand"]
         if view.skill == S["stand"] and view.skill_time + 1e-9 < wait and (want in walks or want in turns):
@@ -210,7 +213,7 @@ class DriveBallToGoal:
         something (a goal post, the net, the ball held by its feet): walk to a point 1 m back
         towards the centre circle, then carry on. None when not blocked."""
         S, P = self.skills, self.p
-        walks = {S[r] for r in ("walk_front", "walk_front_fast") if r in S}
+        walks = {S[r] for r in WALK_ROLES[:4] if r in S}
         dt = 0.0 if self._last_t is None else max(0.0, view.time - self._last_t)
         self._last_t = view.time
         if self._escape is not None:
@@ -293,7 +296,15 @@ class DriveBallToGoal:
             return self._say(state, S["turn_left" if self._turn_dir > 0 else "turn_right"])
         if "walk_front_fast" in S and d > P["fast_dist"] and abs(bearing) <= P["fast_heading_deg"]:
             return self._say(state, S["walk_front_fast"])
-        return self._say(state, S["walk_front"])
+        return self._say(state, self._curve(bearing, P["curve_deg"]))
+
+    def _curve(self, off: float, limit: float) -> str:
+        """The forward walk for a target off by `off` degrees (+ left): a curve towards it when
+        the agent has both curving walks and `off` is beyond `limit` (> 0), else straight."""
+        S = self.skills
+        if limit > 0.0 and abs(off) > limit and "walk_curve_left" in S and "walk_curve_right" in S:
+            return S["walk_curve_left" if off > 0 else "walk_curve_right"]
+        return S["walk_front"]
 
     def _approach(self, p, b, u, n, s, lat) -> str:
         """getRoughlyBehindBall: the point behind the ball, around the ball when not behind it."""
@@ -327,7 +338,7 @@ class DriveBallToGoal:
             far = math.hypot(AIM[0] - bx, AIM[1] - by) > P["dribble_fast_dist"]    # the ball from the goal
             if "walk_front_fast" in S and P["dribble_fast_dist"] > 0.0 and far and abs(e_u) <= P["fast_heading_deg"]:
                 return self._say("dribble", S["walk_front_fast"])
-            return self._say("dribble", S["walk_front"])
+            return self._say("dribble", self._curve(e_u, P["dribble_curve_deg"]))
         c = P["foot_bias_m"]                                 # the line's side, shifted by the bias
         if self._foot is None or (self._foot == "left" and lat > c + 0.05) or (self._foot == "right" and lat < c - 0.05):
             self._foot = "right" if lat > c else "left"      # robot left of the line: the ball to its right

@@ -295,6 +295,10 @@ def cmd_optimize(args) -> int:
     except (RuntimeError, OSError, ValueError) as e:
         return fail(str(e))
     label = f"{args.algo} on {args.task}: {args.skill}, {len(space)} parameters"
+    tied = getattr(task, "tied", ())
+    if tied:
+        print(f"{args.skill}'s values also go into {', '.join(tied)}: "
+              f"{'they read' if len(tied) > 1 else 'it reads'} the same parameter file")
     try:
         with handle:
             res = optimize(task, space, algo=args.algo, budget=args.budget, popsize=args.popsize, avg=args.avg,

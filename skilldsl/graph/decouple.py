@@ -260,6 +260,12 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
         if isinstance(st, AgentDecl):
             sp = st.name.span
             inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
+    tied = set(agent.tied_nodes(node))        # nodes reading the same file: they take the new one too
+    for st in stmts:
+        if isinstance(st, Alias) and st.name.text in tied and st.params_span is not None:
+            sp = st.params_span
+            skip.add(sp)
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, f'"{with_path}"'))
     alias = next((st for st in stmts if isinstance(st, Alias) and st.name.text == node), None)
     if alias is not None and alias.params_span is not None:
         sp = alias.params_span
@@ -303,7 +309,8 @@ def check_out_agent(agent_path: str | Path, out_agent: str | Path, *, node: str 
     if node is not None and behaviour:
         outputs.append(skill_stage_agent(out))
     stmts = agent.file.statements
-    skip = {st.params_span for st in stmts if isinstance(st, Alias) and node is not None and st.name.text == node
+    mine = {node, *agent.tied_nodes(node)} if node is not None else set()
+    skip = {st.params_span for st in stmts if isinstance(st, Alias) and st.name.text in mine
             and st.params_span is not None}            # the node's own file: the new one replaces it
     if behaviour:
         skip |= {st.path_span for st in stmts if isinstance(st, BehaviourStmt) and st.path_span is not None}

@@ -157,6 +157,21 @@ class AgentGraph:
         g = self.graph
         return list(g.predecessors(name)) if name in g else []
 
+    def tied_nodes(self, name: str) -> tuple[str, ...]:
+        """The skill nodes other than `name` that read the same parameter file (WITH) as `name`
+        and have the same PARAM names (WalkCurve_L and WalkCurve_R, say): a change to that file's
+        values changes them all, so an optimiser's candidate for `name` goes into each. Empty
+        for a node without its own file."""
+        import os
+        n = self.nodes.get(name)
+        if n is None or n.params_file is None or n.loaded is None or n.loaded.template is None:
+            return ()
+        own, names = os.path.realpath(n.params_file), tuple(n.loaded.template.params.names)
+        return tuple(k for k, m in self.nodes.items()
+                     if k != name and m.params_file is not None and m.loaded is not None
+                     and m.loaded.template is not None and os.path.realpath(m.params_file) == own
+                     and tuple(m.loaded.template.params.names) == names)
+
     def getup_for(self, direction: str, side: str | None = None) -> str | None:
         """The get-up for a fall in `direction` ("front", "back", "left", "right"): with `side`
         ("left"/"right": the robot lies squarely on that side), that side's rule first; then the

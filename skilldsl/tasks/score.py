@@ -347,6 +347,15 @@ class TimeToScore:
     def _setup(self):
         return _scoring(self.agent_path, self.truth)
 
+    @property
+    def tied(self) -> tuple[str, ...]:
+        """The other skill nodes that read the node's parameter file and have its PARAMs (the
+        agent's WalkCurve_L and WalkCurve_R, say): the candidate's values go into them too, as
+        the file's values would. Empty for the behaviour and for a node without its own file."""
+        if self.node == self.BEHAVIOUR:
+            return ()
+        return self._setup()[0].tied_nodes(self.node)
+
     def space(self):
         """The node's parameters, its own values (the agent's parameter file) as the defaults."""
         agent, _, factory, _ = self._setup()
@@ -417,9 +426,9 @@ class TimeToScore:
                     return Evaluation(-self.cap_s, {"fell": False, "falls": 0, "outcome": "inconsistent",
                                                     "scored": False, "time_s": self.cap_s, "kicks": 0,
                                                     "inconsistent": broken[0]})
-            compiled = agent.nodes[self.node].loaded.template.compile(own)
+            compiled = {n: agent.nodes[n].loaded.template.compile(own) for n in (self.node, *self.tied)}
             r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
-                          skills={self.node: compiled}, behaviour_values=thr)
+                          skills=compiled, behaviour_values=thr)
         # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the
         # harness's "fell" (the run could not go on)
         return Evaluation(-float(r.time_s), {"fell": r.outcome == "stuck", "falls": r.falls, "outcome": r.outcome,
@@ -433,6 +442,8 @@ class TimeToScore:
              "skill": self.node, "cap_s": self.cap_s, "truth": self.truth}
         if self.thresholds:
             d["thresholds"] = list(self.thresholds)
+        if self.tied:
+            d["tied"] = list(self.tied)
         return d
 
     def extra_summary(self, mean: float) -> dict:

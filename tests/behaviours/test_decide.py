@@ -180,6 +180,55 @@ def test_dribble_fast_needs_the_role(beh):
     assert beh.state == "dribble"
 
 
+@pytest.fixture
+def beh_curve():
+    spec, _ = load_behaviour(None, A0 + ["WalkCurve_L", "WalkCurve_R"])
+    spec.skills["walk_curve_left"], spec.skills["walk_curve_right"] = "WalkCurve_L", "WalkCurve_R"
+    b = spec.build(None, {"settle_s": 0.0})
+    b.reset(0)
+    return b
+
+
+def test_walking_to_a_target_curves_towards_it_beyond_curve_deg(beh_curve):
+    b = beh_curve
+    # the point behind a ball 3 m ahead, 15 degrees to the left, 15 to the right, 4 degrees left
+    far = [(3 * math.cos(math.radians(a)), 3 * math.sin(math.radians(a))) for a in (15, -15, 4)]
+    assert b.decide_on(view(), pct(0, 0, 0, far[0])) == "WalkFront_S"       # the default: 0, never
+    b.p["curve_deg"] = 8.0
+    assert b.decide_on(view(), pct(0, 0, 0, far[0])) == "WalkCurve_L" and b.state == "approach"
+    assert b.decide_on(view(), pct(0, 0, 0, far[1])) == "WalkCurve_R"
+    assert b.decide_on(view(), pct(0, 0, 0, far[2])) == "WalkFront_S"        # within curve_deg: straight
+    # beyond turn_on_deg the turn still comes first
+    assert b.decide_on(view(), pct(0, 0, 0, (0.0, 3.0))) == "Turn_L"
+
+
+def test_a_dribble_curves_back_to_the_kick_direction(beh_curve):
+    b = beh_curve
+    ball = (5.0, 0.0)
+    b.p["dribble_curve_deg"] = 8.0
+    # heading 15 degrees left of the kick direction (the ball still in the dribble's window): curve right
+    assert b.decide_on(view(), pct(4.7, 0.0, 15.0, ball)) == "WalkCurve_R" and b.state == "dribble"
+    assert b.decide_on(view(), pct(4.7, 0.0, -15.0, ball)) == "WalkCurve_L" and b.state == "dribble"
+    assert b.decide_on(view(), pct(4.7, 0.0, 3.0, ball)) == "WalkFront_S" and b.state == "dribble"
+    b.p["dribble_curve_deg"] = 0.0
+    assert b.decide_on(view(), pct(4.7, 0.0, 15.0, ball)) == "WalkFront_S"
+
+
+def test_curves_need_both_roles(beh):
+    beh.p["curve_deg"] = beh.p["dribble_curve_deg"] = 5.0
+    beh.skills["walk_curve_left"] = "WalkFront_S"         # one role alone is never played
+    assert beh.decide_on(view(), pct(0, 0, 0, (3.0, 0.8))) == "WalkFront_S"
+    assert beh.decide_on(view(), pct(4.7, 0.0, -15.0, (5.0, 0.0))) == "WalkFront_S"
+
+
+def test_a_curve_is_a_walk_for_the_settling(beh_curve):
+    b = beh_curve
+    b.p["settle_s"], b.p["curve_deg"] = 0.8, 8.0
+    # from a turn, a curve waits in Stand like any walk
+    assert b.decide_on(view("Turn_L"), pct(0, 0, 0, (3.0, 0.8))) == "Stand"
+    assert b.decide_on(view("Stand"), pct(0, 0, 0, (3.0, 0.8))) == "Stand"
+
+
 def test_positioning_branches_in_the_papers_order(beh):
     beh.p["dribble_lateral"] = 0.0
     ball = (5.0, 0.0)

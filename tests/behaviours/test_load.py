@@ -138,6 +138,14 @@ def test_kick_in_a_moving_role_warns():
     assert spec and codes(diags) == ["B011"]
 
 
+def test_one_curving_walk_without_the_other_warns():
+    spec, diags = parse(SKILLS + 'walk_curve_left = "WalkFront_S"\n')
+    assert spec and codes(diags) == ["B012"] and "walk_curve_right" in diags[0].message
+    assert diags[0].span.line == SKILLS.count("\n") + 1 and "WalkCurve_R" in diags[0].hint
+    spec, diags = parse(SKILLS + 'walk_curve_left = "WalkFront_S"\nwalk_curve_right = "WalkFront_S"\n')
+    assert spec and diags == []
+
+
 def test_space_is_well_formed():
     for p in SPACE:
         assert p.lo <= p.default <= p.hi and p.sigma > 0 and p.unit in ("m", "deg", "s")
@@ -155,7 +163,7 @@ def test_docs_table_matches_the_space():
         _, d, lo, hi, unit, meaning = rows[p.name]
         assert (float(d), float(lo), float(hi), unit) == (p.default, p.lo, p.hi, p.unit), p.name
         assert meaning.strip() == MEANING[p.name]
-    for code in ["B000", "B001", "B002", "B003", "B004", "B005", "B006", "B007", "B008", "B009", "B010", "B011"]:
+    for code in ["B000", "B001", "B002", "B003", "B004", "B005", "B006", "B007", "B008", "B009", "B010", "B011", "B012"]:
         assert f"| {code} |" in text
 
 

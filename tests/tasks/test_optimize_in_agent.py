@@ -230,3 +230,67 @@ def test_the_nodes_own_file_is_replaced_not_carried(tmp_path):
     assert load_agent(a).nodes["WalkFront_S"].params == {"lhip1": 41.5}
     assert "lhip1 = 41.5" in p.read_text()
     assert (tmp_path / "src" / "walk_front_s.toml").read_text() == "[params]\nlhip1 = 40\n"
+
+
+def _curve_agent(folder: Path) -> Path:
+    """A0 with the library's curving walks, both reading one parameter file (curve.toml)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "curve.toml").write_text("[params]\nc_yaw = 4.0\n")
+    (folder / "other.toml").write_text("[params]\nc_yaw = 4.0\n")
+    text = Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/")
+    text = text.replace("INITIAL Stand\n", 'USE WalkCurve_L, WalkCurve_R\nINITIAL Stand\n'
+                        'SKILL WalkCurve_L WITH "curve.toml"\nSKILL WalkCurve_R WITH "curve.toml"\n')
+    text += "WalkFront_S <-> WalkCurve_L, WalkCurve_R\n"
+    (folder / "C.agent").write_text(text)
+    g = load_agent(folder / "C.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
+    return folder / "C.agent"
+
+
+def test_nodes_that_read_one_parameter_file_are_tied(tmp_path):
+    src = _curve_agent(tmp_path / "src")
+    g = load_agent(src)
+    assert g.tied_nodes("WalkCurve_L") == ("WalkCurve_R",) and g.tied_nodes("WalkCurve_R") == ("WalkCurve_L",)
+    assert g.tied_nodes("WalkFront_S") == () and g.tied_nodes("Stand") == ()
+    # another file with the same values is another file: not tied
+    src.write_text(src.read_text().replace('SKILL WalkCurve_R WITH "curve.toml"', 'SKILL WalkCurve_R WITH "other.toml"'))
+    assert load_agent(src).tied_nodes("WalkCurve_L") == ()
+
+
+def test_the_candidate_goes_into_every_tied_node(tmp_path, monkeypatch):
+    import skilldsl.tasks.score as score
+    src = _curve_agent(tmp_path / "src")
+    seen = []
+    real = score.run_trial
+
+    def spy(*a, **kw):
+        seen.append(kw.get("skills"))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(score, "run_trial", spy)
+    t, diags = TimeToScore.load(str(src), "WalkCurve_L", cap_s=2.0)
+    assert not diags and t.tied == ("WalkCurve_R",) and t.describe()["tied"] == ["WalkCurve_R"]
+    vals = {**t.space().mapping(t.space().defaults), "c_yaw": 9.0}
+    t.evaluate(vals, 1)
+    (skills,) = seen
+    assert set(skills) == {"WalkCurve_L", "WalkCurve_R"}
+    # each compiled from its own template: 9 degrees of hip yaw while the inner foot swings
+    yaw = lambda c, k: [kf.targets[k] for kf in c.keyframes]    # noqa: E731
+    left, right = skills["WalkCurve_L"], skills["WalkCurve_R"]
+    assert yaw(left, "llj1")[0] == pytest.approx(-9.0) and yaw(left, "llj1")[2] == pytest.approx(0.0)
+    assert yaw(right, "rlj1")[0] == pytest.approx(0.0) and yaw(right, "rlj1")[2] == pytest.approx(-9.0)
+
+
+def test_the_next_agent_points_every_tied_node_at_the_answer(tmp_path, capsys):
+    src = _curve_agent(tmp_path / "src")
+    out = tmp_path / "run"
+    rc = main(["optimize", str(src), "--skill", "WalkCurve_L", "--budget", "2", "--popsize", "2", "--avg", "1",
+               "--cap", "2", "--workers", "1", "-q", "--out", str(out), "--out-agent", str(tmp_path / "next" / "C1.agent")])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "also go into WalkCurve_R" in cap.out
+    g = load_agent(tmp_path / "next" / "C1.agent")
+    s = json.loads((out / "summary.json").read_text())
+    assert g.nodes["WalkCurve_L"].params == pytest.approx(s["params"]) == g.nodes["WalkCurve_R"].params
+    assert g.nodes["WalkCurve_L"].params_file == g.nodes["WalkCurve_R"].params_file
+    assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["C1.agent", "walk_curve_l.toml"]
