@@ -85,9 +85,8 @@ def main(argv=None):
     print(f"{'skill':12s} {'c_yaw':>5s}  {'yaw deg':>13s} {'forward m':>9s} {'left m':>7s}  {'m/s':>5s} {'deg/s':>6s}  falls")
     for skill in a.skills.split(","):
         for c in (c_values if skill != "WalkFront_S" else [None]):
-            skills = None
+            skills, node = None, agent.nodes[skill]
             if c is not None:
-                node = agent.nodes[skill]
                 skills = {skill: node.loaded.template.compile({**node.values(), "c_yaw": c})}
             runs = [one(agent, world, skill, a.passes, seed, skills) for seed in range(a.seeds)]
             ok = [r for r in runs if r is not None]
