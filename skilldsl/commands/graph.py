@@ -148,11 +148,9 @@ def cmd_decouple(args) -> int:
         sys.stdout.write(res.text)
     print(f"{args.fast}: parameters (a copy of {args.skill}'s) in {res.params_with}"
           + (f"; agent written to {args.output}" if args.output else ""), file=sys.stderr)
-    if args.output:
-        src, dest = Path(args.agent).resolve().parent, Path(args.output).resolve().parent
-        if src != dest and dest not in src.parents:
-            print(f"note: {args.output} reads files in {src}, outside its own folder: use it with "
-                  f"--allow-path {src} (docs/safety.md)", file=sys.stderr)
+    if res.carried:
+        print(f"carried beside it (it reads them, and an agent reads only its own folder and the library): "
+              f"{', '.join(Path(p).name for p, _ in res.carried)}", file=sys.stderr)
     return 0
 
 

@@ -62,6 +62,7 @@ class Decoupled:
     values: dict[str, float] = field(default_factory=dict)   # the fast skill's parameter values
     params_with: str = ""                  # the path written after WITH
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    carried: list = field(default_factory=list)    # (path, text): copies written beside the new agent
 
     @property
     def ok(self) -> bool:
@@ -73,10 +74,13 @@ class Decoupled:
 
 
 def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | None = None,
-                  rebase: tuple[Path, Path] | None = None) -> Decoupled:
+                  rebase: tuple[Path, Path] | None = None, carry: tuple = ()) -> Decoupled:
     """The rewritten text of `agent` with `fast` decoupled from `skill` (nothing written).
     `rebase` (from_dir, to_dir): the new file lives elsewhere, so relative paths in USE and WITH
-    strings are rewritten to point at the same files from to_dir."""
+    strings are rewritten to point at the same files from to_dir. With `carry` (the paths the
+    caller writes besides: the new agent and its parameter file), a file the rebased path would
+    reach outside to_dir and the library is carried instead, as `optimize --out-agent` does
+    (_carry_edits): the text names the copy, and `carried` holds the copies to write."""
     af = agent.file
     params_with = params_with or params_file_name(fast)
     syntax = [d for d in agent.diagnostics if d.code in ("G001", "G002")]
@@ -129,9 +133,18 @@ def decouple_text(agent: AgentGraph, skill: str, fast: str, params_with: str | N
         inserts.append((len(lines), ""))
         inserts.append((len(lines), rule))
 
+    base_inline = {ln: list(edits) for ln, edits in inline.items()}
     _rebase_edits(stmts, rebase, inline)
     new_text = _apply(lines, inline, inserts, nl)
-    return Decoupled(new_text, values, params_with, _new_errors(agent, new_text, params_with, rebase))
+    errors = _new_errors(agent, new_text, params_with, rebase)    # checked as rebased: the copies do not exist yet
+    carried = []
+    if carry and rebase is not None and not has_errors(errors):
+        try:
+            carried = _carry_edits(stmts, Path(rebase[0]), Path(rebase[1]), base_inline, taken=carry)
+        except ValueError as exc:
+            return Decoupled(None, diagnostics=[error("G184", f"{exc}; nothing written")])
+        new_text = _apply(lines, base_inline, inserts, nl)
+    return Decoupled(new_text, values, params_with, errors, carried)
 
 
 def _path_strings(stmts) -> list[tuple[str, object, bool]]:
@@ -358,7 +371,8 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     dest_dir = Path(out).parent if out is not None else src.parent
     ppath = Path(params) if params is not None else dest_dir / params_file_name(fast)
     with_path = os.path.relpath(ppath, dest_dir).replace(os.sep, "/")
-    res = decouple_text(agent, skill, fast, with_path, rebase=(src.parent, dest_dir))
+    res = decouple_text(agent, skill, fast, with_path, rebase=(src.parent, dest_dir),
+                        carry=(ppath, Path(out)) if out is not None else ())
     if not res.ok or not write:
         return res
     targets = [ppath] + ([Path(out)] if out is not None else [])
@@ -367,7 +381,7 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     if agent.behaviour is not None and agent.behaviour.path is not None:
         inputs.append(agent.behaviour.path)
     try:
-        check_outputs(targets, inputs)
+        check_outputs(targets + [p for p, _ in res.carried], inputs)
     except OutputRefused as exc:
         res.diagnostics.append(error("G184", f"{exc}; nothing written"))
         res.text = None
@@ -380,8 +394,8 @@ def decouple(agent_path: str | Path, skill: str, fast: str, *, out: str | Path |
     header = (f"{fast}: decoupled from {skill} of agent {agent.name} "
               f"(a copy of its current values; optimise it on its own)")
     try:
-        write_all([(ppath, format_toml(res.values, header))] + ([(out, res.text)] if out is not None else []),
-                  inputs, newline="")
+        write_all([(ppath, format_toml(res.values, header)), *res.carried]
+                  + ([(out, res.text)] if out is not None else []), inputs, newline="")
     except OutputRefused as exc:
         res.diagnostics.append(error("G184", f"{exc}; nothing written"))
         res.text = None

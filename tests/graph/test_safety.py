@@ -238,14 +238,24 @@ def test_a_long_agent_line_gives_bounded_output(tree, capsys):
     assert len(_all_text(capsys)) < 50 * 1024
 
 
-def test_decouple_into_another_folder_still_works(tree, capsys):
+def test_decouple_into_another_folder_carries_what_it_reads(tree, capsys):
     a = agent(tree, (FIXTURES / "base.agent").read_text())
     (tree / "b").mkdir()
     new = tree / "b" / "new.agent"
     assert run("decouple", a, "Walk", "--fast", "Walk_FF", "-o", new) == 0
-    assert "--allow-path" in capsys.readouterr().err
-    assert run("graph", "check", new) == 1                      # it reads ../agents/: confined
-    assert run("graph", "check", "--allow-path", tree / "agents", new) == 0
+    err = capsys.readouterr().err
+    assert "carried beside it" in err and "skills.skill" in err
+    # the files it reads from ../agents/ are copied beside it: it loads in its own folder
+    assert sorted(f.name for f in (tree / "b").iterdir()) == ["getups.skill", "new.agent", "skills.skill",
+                                                              "walk_f.toml", "walk_ff.toml"]
+    assert '"../' not in new.read_text()
+    assert run("graph", "check", new) == 0
+    # a carried copy never replaces a different file of that name
+    (tree / "c").mkdir()
+    (tree / "c" / "walk_f.toml").write_text("[params]\n")
+    assert run("decouple", a, "Walk", "--fast", "Walk_FF", "-o", tree / "c" / "new.agent") == 2
+    assert "walk_f.toml exists and differs" in capsys.readouterr().err
+    assert sorted(f.name for f in (tree / "c").iterdir()) == ["walk_f.toml"]
 
 
 @pytest.mark.parametrize("use", ['"evil.skill"', '"*.skill"'])
