@@ -165,19 +165,25 @@ def test_optimize_a_node_with_thresholds_writes_both_files_and_the_agent(tmp_pat
     assert "--thresholds needs an .agent" in capsys.readouterr().err
 
 
+def _a0_variant(folder: Path, name: str, use: str, skills: str, edges: str) -> Path:
+    """A0 in `folder` as `name`: `use` before its INITIAL line, `skills` after it, `edges` at its
+    end, the library's behaviour by its absolute path; checked to load without errors."""
+    text = Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/")
+    text = text.replace("INITIAL Stand\n", f"{use}INITIAL Stand\n{skills}") + edges
+    (folder / name).write_text(text)
+    g = load_agent(folder / name)
+    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
+    return folder / name
+
+
 def _local_agent(folder: Path) -> Path:
     """A0 with a skill file and a parameter file of its own beside it, and the library's
     behaviour by its absolute path."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "mystop.skill").write_text(Path("library/skills/stop.skill").read_text().replace("SKILL WalkStop", "SKILL MyStop"))
     (folder / "wb.toml").write_text("[params]\nb_lhip1 = -3.5\n")
-    text = Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/")
-    text = text.replace("INITIAL Stand\n", 'USE "mystop.skill"\nINITIAL Stand\nSKILL WalkBack_S WITH "wb.toml"\n')
-    text += "Stand -> MyStop\nMyStop -> Stand\n"
-    (folder / "A.agent").write_text(text)
-    g = load_agent(folder / "A.agent")
-    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
-    return folder / "A.agent"
+    return _a0_variant(folder, "A.agent", 'USE "mystop.skill"\n', 'SKILL WalkBack_S WITH "wb.toml"\n',
+                       "Stand -> MyStop\nMyStop -> Stand\n")
 
 
 def test_the_next_agent_in_another_folder_carries_the_files_it_reads(tmp_path):
@@ -237,14 +243,9 @@ def _curve_agent(folder: Path) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "curve.toml").write_text("[params]\nc_yaw = 4.0\n")
     (folder / "other.toml").write_text("[params]\nc_yaw = 4.0\n")
-    text = Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/")
-    text = text.replace("INITIAL Stand\n", 'USE WalkCurve_L, WalkCurve_R\nINITIAL Stand\n'
-                        'SKILL WalkCurve_L WITH "curve.toml"\nSKILL WalkCurve_R WITH "curve.toml"\n')
-    text += "WalkFront_S <-> WalkCurve_L, WalkCurve_R\n"
-    (folder / "C.agent").write_text(text)
-    g = load_agent(folder / "C.agent")
-    assert not [d for d in g.diagnostics if d.severity == "error"], [d.message for d in g.diagnostics]
-    return folder / "C.agent"
+    return _a0_variant(folder, "C.agent", "USE WalkCurve_L, WalkCurve_R\n",
+                       'SKILL WalkCurve_L WITH "curve.toml"\nSKILL WalkCurve_R WITH "curve.toml"\n',
+                       "WalkFront_S <-> WalkCurve_L, WalkCurve_R\n")
 
 
 def test_nodes_that_read_one_parameter_file_are_tied(tmp_path):

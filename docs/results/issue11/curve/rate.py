@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -24,19 +23,10 @@ from skilldsl.files import atomic_write
 from skilldsl.runtime.machine import SkillMachine
 from skilldsl.tasks.score import load_scoring
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "issue10"))
+from quanta import _pose, _rel  # noqa: E402  (the same pose and frame as the quanta of the other skills)
+
 SETTLE_S, STRAIGHT, PASS_S = 1.5, 3, 0.32
-
-
-def _pose(world):
-    p, yaw = world.torso_pose()
-    return np.array([p[0], p[1], yaw])
-
-
-def _rel(a, b):
-    """b in a's frame: forward, left (m), yaw change (deg)."""
-    c, s = math.cos(math.radians(a[2])), math.sin(math.radians(a[2]))
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    return np.array([c * dx + s * dy, -s * dx + c * dy, (b[2] - a[2] + 180) % 360 - 180])
 
 
 def one(agent, world, skill, passes, seed, skills=None):
