@@ -295,3 +295,19 @@ def test_the_next_agent_points_every_tied_node_at_the_answer(tmp_path, capsys):
     assert g.nodes["WalkCurve_L"].params == pytest.approx(s["params"]) == g.nodes["WalkCurve_R"].params
     assert g.nodes["WalkCurve_L"].params_file == g.nodes["WalkCurve_R"].params_file
     assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["C1.agent", "walk_curve_l.toml"]
+
+
+def test_a_skill_with_thresholds_in_another_folder_leaves_no_stale_behaviour_file(tmp_path, capsys):
+    src = _local_agent(tmp_path / "src")
+    (tmp_path / "src" / "mine.toml").write_text(Path("library/behaviours/drive_ball_to_goal.toml").read_text())
+    src.write_text(src.read_text().replace(str(Path("library/behaviours").resolve()) + "/drive_ball_to_goal.toml", "mine.toml"))
+    rc = main(["optimize", str(src), "--skill", "WalkFront_S", "--thresholds", "settle_s", "--budget", "2", "--popsize", "2",
+               "--avg", "1", "--cap", "2", "--sigma0", "0.01", "--reeval", "1", "--workers", "1", "-q",
+               "--out", str(tmp_path / "run"), "--out-agent", str(tmp_path / "next" / "A1.agent")])
+    assert rc == 0, capsys.readouterr().err
+    # the source's behaviour (mine.toml) was carried for the intermediate agent only: the new one reads behaviour_a1.toml
+    assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["A1.agent", "behaviour_a1.toml", "mystop.skill",
+                                                                    "walk_front_s.toml", "wb.toml"]
+    g = load_agent(tmp_path / "next" / "A1.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"]
+    assert "under agent A1 (from agent" in (tmp_path / "next" / "walk_front_s.toml").read_text()
