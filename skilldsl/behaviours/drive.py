@@ -65,6 +65,7 @@ _TABLE = [
     _p("dribble_fast_dist", 0.0, 0.0, 9.0, "m", "dribble with the fast walk (walk_front_fast) while the ball is farther than this from the goal and the heading within fast_heading_deg of the kick direction (0: always the slow walk)"),
     _p("curve_deg", 0.0, 0.0, 45.0, "deg", "walking to a target with its bearing off by more than this (and no turn under way), walk a curve towards it (walk_curve_left/right; 0: never)"),
     _p("dribble_curve_deg", 0.0, 0.0, 45.0, "deg", "dribbling with the heading off the kick direction by more than this, walk a curve back to it (walk_curve_left/right; 0: never)"),
+    _p("pos_curve_deg", 0.0, 0.0, 45.0, "deg", "walking to the kicking position with the heading off the kicking stance by more than this, walk a curve towards the stance's heading (walk_curve_left/right; 0: never)"),
     _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
@@ -366,7 +367,7 @@ class DriveBallToGoal:
         if dk > P["pos_dist"]:
             if kx > 0 and abs(bearing) <= P["pos_cone_deg"]:
                 self._align_dir = 0
-                return self._say("position", S["walk_front"])
+                return self._say("position", self._curve(e_u, P["pos_curve_deg"]))
             if ("walk_back" in S and kx < 0 and abs(bearing) >= 180.0 - P["pos_cone_deg"]
                     and fbx <= P["close_ball_x"]):
                 self._align_dir = 0

@@ -214,6 +214,19 @@ def test_a_dribble_curves_back_to_the_kick_direction(beh_curve):
     assert b.decide_on(view(), pct(4.7, 0.0, 15.0, ball)) == "WalkFront_S"
 
 
+def test_the_walk_to_the_kicking_position_curves_to_the_stance_beyond_pos_curve_deg(beh_curve):
+    b = beh_curve
+    b.p["dribble_lateral"] = 0.0
+    ball = (5.0, 0.0)
+    x, y, yaw = kick_position(b, ball, "left")
+    # 0.25 m behind the kicking position, turned 12 degrees left of the stance
+    assert b.decide_on(view(), pct(x - 0.25, y, yaw + 12, ball)) == "WalkFront_S" and b.state == "position"
+    b.p["pos_curve_deg"] = 8.0
+    assert b.decide_on(view(), pct(x - 0.25, y, yaw + 12, ball)) == "WalkCurve_R" and b.state == "position"
+    assert b.decide_on(view(), pct(x - 0.25, y, yaw - 12, ball)) == "WalkCurve_L"
+    assert b.decide_on(view(), pct(x - 0.25, y, yaw + 4, ball)) == "WalkFront_S"
+
+
 def test_curves_need_both_roles(beh):
     beh.p["curve_deg"] = beh.p["dribble_curve_deg"] = 5.0
     beh.skills["walk_curve_left"] = "WalkFront_S"         # one role alone is never played
