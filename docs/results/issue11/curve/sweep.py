@@ -6,8 +6,9 @@ name into the behaviour file's [params]), then `skilldsl score` on it.
         --seed 1000 --runs 100 --out runs/curve-sweep [--ref docs/results/issue11/walkstop/score-A5sw/trials.csv]
 
 Prints per variant the time to score, mean (standard error), goals and falls, and with --ref the
-difference paired by seed against that run's trials (trials.csv or a run folder). A variant whose
-folder already holds a finished score is not run again.
+difference paired by seed against that run's trials (trials.csv or a run folder; it may be the
+folder of the first variant, read once that has run). A variant whose folder already holds a
+finished score is not run again.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True, help="a folder per variant is made here")
     ap.add_argument("--ref", help="trials.csv or a run folder to pair against")
     a = ap.parse_args(argv)
-    ref = times(Path(a.ref)) if a.ref else None
+    ref = None
     for name, values in json.loads(a.variants).items():
         folder = Path(a.out) / name
         score = folder / "score"
@@ -78,7 +79,8 @@ def main(argv=None):
                            check=True, stdout=subprocess.DEVNULL)
         s = json.loads((score / "summary.json").read_text())
         line = f"{name:10s} {json.dumps(values):50s} {s['mean_s']:6.1f} ({s['stderr_s']:.1f}) s  goals {s['goals']}  falls {s['falls']}"
-        if ref is not None:
+        if a.ref:
+            ref = ref or times(Path(a.ref))      # read once it exists: --ref may be the first variant's run
             n, m, se = paired(times(score), ref)
             line += f"  paired ({n}): {m:+.1f} ({se:.1f}) s"
         print(line, flush=True)
