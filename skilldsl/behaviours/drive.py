@@ -87,7 +87,8 @@ ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold
 ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left",
          "walk_curve_right", "turn_left", "turn_right", "side_left", "side_right", "kick_left", "kick_right")
 OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left", "walk_curve_right")
-WALK_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right", "walk_back", "walk_back_fast")
+FORWARD_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right")
+WALK_ROLES = FORWARD_ROLES + ("walk_back", "walk_back_fast")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
@@ -214,7 +215,7 @@ class DriveBallToGoal:
         something (a goal post, the net, the ball held by its feet): walk to a point 1 m back
         towards the centre circle, then carry on. None when not blocked."""
         S, P = self.skills, self.p
-        walks = {S[r] for r in WALK_ROLES[:4] if r in S}
+        walks = {S[r] for r in FORWARD_ROLES if r in S}
         dt = 0.0 if self._last_t is None else max(0.0, view.time - self._last_t)
         self._last_t = view.time
         if self._escape is not None:

@@ -367,10 +367,9 @@ def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int
     its folder), then the behaviour's and the agent; the intermediate agent is removed, and on a
     failure only those copies stay."""
     from ..files import OutputRefused
-    from ..graph.decouple import skill_stage_agent, with_behaviour, with_params
-    from ..tasks.score import _scoring
-    from ..graph.decouple import agent_inputs
+    from ..graph.decouple import agent_inputs, skill_stage_agent, with_behaviour, with_params
     from ..graph.load import load_agent
+    from ..tasks.score import _scoring
     out = Path(args.out_agent)
     vals = summary["params"]
     own = {k: v for k, v in vals.items() if k not in thresholds}
