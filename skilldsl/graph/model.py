@@ -163,14 +163,16 @@ class AgentGraph:
         values changes them all, so an optimiser's candidate for `name` goes into each. Empty
         for a node without its own file."""
         import os
-        n = self.nodes.get(name)
-        if n is None or n.params_file is None or n.loaded is None or n.loaded.template is None:
+
+        def key(m):
+            if m is None or m.params_file is None or m.loaded is None or m.loaded.template is None:
+                return None
+            return os.path.realpath(m.params_file), tuple(m.loaded.template.params.names)
+
+        own = key(self.nodes.get(name))
+        if own is None:
             return ()
-        own, names = os.path.realpath(n.params_file), tuple(n.loaded.template.params.names)
-        return tuple(k for k, m in self.nodes.items()
-                     if k != name and m.params_file is not None and m.loaded is not None
-                     and m.loaded.template is not None and os.path.realpath(m.params_file) == own
-                     and tuple(m.loaded.template.params.names) == names)
+        return tuple(k for k, m in self.nodes.items() if k != name and key(m) == own)
 
     def getup_for(self, direction: str, side: str | None = None) -> str | None:
         """The get-up for a fall in `direction` ("front", "back", "left", "right"): with `side`

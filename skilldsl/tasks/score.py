@@ -10,6 +10,7 @@ until the ball is wholly inside the goal, capped at 300 s (scored as 300).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -347,7 +348,7 @@ class TimeToScore:
     def _setup(self):
         return _scoring(self.agent_path, self.truth)
 
-    @property
+    @functools.cached_property
     def tied(self) -> tuple[str, ...]:
         """The other skill nodes that read the node's parameter file and have its PARAMs (the
         agent's WalkCurve_L and WalkCurve_R, say): the candidate's values go into them too, as
