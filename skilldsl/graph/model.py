@@ -159,20 +159,28 @@ class AgentGraph:
 
     def tied_nodes(self, name: str) -> tuple[str, ...]:
         """The skill nodes other than `name` that read the same parameter file (WITH) as `name`
-        and have the same PARAM names (WalkCurve_L and WalkCurve_R, say): a change to that file's
-        values changes them all, so an optimiser's candidate for `name` goes into each. Empty
+        and have every PARAM `name` has (WalkCurve_L and WalkCurve_R, both WITH "curve.toml"; or
+        curves reading the walk's own file, WalkFront_S's twelve PARAMs and a `$c_yaw` of their
+        own): a change to that file's values for `name`'s PARAMs changes them all, so an
+        optimiser's candidate for `name` goes into each. Not the other way round: a node with a
+        PARAM `name` lacks would get it from a file `name` itself reads (warning G105). Empty
         for a node without its own file."""
         import os
 
         def key(m):
             if m is None or m.params_file is None or m.loaded is None or m.loaded.template is None:
                 return None
-            return os.path.realpath(m.params_file), tuple(m.loaded.template.params.names)
+            return os.path.realpath(m.params_file), frozenset(m.loaded.template.params.names)
 
         own = key(self.nodes.get(name))
         if own is None:
             return ()
-        return tuple(k for k, m in self.nodes.items() if k != name and key(m) == own)
+        tied = []
+        for k, m in self.nodes.items():
+            other = key(m) if k != name else None
+            if other is not None and other[0] == own[0] and own[1] <= other[1]:
+                tied.append(k)
+        return tuple(tied)
 
     def getup_for(self, direction: str, side: str | None = None) -> str | None:
         """The get-up for a fall in `direction` ("front", "back", "left", "right"): with `side`

@@ -351,8 +351,8 @@ class TimeToScore:
     @functools.cached_property
     def tied(self) -> tuple[str, ...]:
         """The other skill nodes that read the node's parameter file and have its PARAMs (the
-        agent's WalkCurve_L and WalkCurve_R, say): the candidate's values go into them too, as
-        the file's values would. Empty for the behaviour and for a node without its own file."""
+        agent's WalkCurve_L and WalkCurve_R, say, or curves reading the walk's file): the
+        candidate's values go into them too, as the file's values would. Empty for the behaviour and for a node without its own file."""
         if self.node == self.BEHAVIOUR:
             return ()
         return self._setup()[0].tied_nodes(self.node)
@@ -427,7 +427,12 @@ class TimeToScore:
                     return Evaluation(-self.cap_s, {"fell": False, "falls": 0, "outcome": "inconsistent",
                                                     "scored": False, "time_s": self.cap_s, "kicks": 0,
                                                     "inconsistent": broken[0]})
-            compiled = {n: agent.nodes[n].loaded.template.compile(own) for n in (self.node, *self.tied)}
+            # a tied node with PARAMs of its own (a curve's $c_yaw) keeps its values for them
+            compiled = {}
+            for n in (self.node, *self.tied):
+                tmpl = agent.nodes[n].loaded.template
+                kept = {k: v for k, v in agent.nodes[n].params.items() if k in tmpl.params}
+                compiled[n] = tmpl.compile({**kept, **own})
             r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
                           skills=compiled, behaviour_values=thr)
         # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the

@@ -71,9 +71,9 @@ def test_the_curves_turn_their_way_while_walking_and_the_walk_does_not(world, ag
     assert not (fell_l or fell_r or fell_s)
     i = played.index("WalkCurve_L")                  # entered from the walk, at a pass's end
     assert played[i - 1] == "WalkFront_S"
-    # six passes (1.92 s) with c_yaw 5: about 40 degrees either way, against a few for the walk
-    # (A5sw's walk, 8 seeds, when this was written: +41.4 (5.3), -40.0 (5.1))
-    assert left > 20.0 and right < -20.0, (left, right)
-    assert abs(straight) < 12.0, straight
+    # six passes (1.92 s) with the default c_yaw 3 and A1's walk: seeds 0-3 turned +27.5 to +31.9
+    # and -18.3 to -28.9 degrees when this was written, the walk alone -1.6 to +3.5
+    assert left > 12.0 and right < -12.0, (left, right)
+    assert abs(straight) < 8.0, straight
     # they still walk: forward at least half as far as the walk itself
     assert min(ahead_l, ahead_r) > 0.5 * ahead_s > 0.1, (ahead_l, ahead_r, ahead_s)

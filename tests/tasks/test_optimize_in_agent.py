@@ -297,6 +297,69 @@ def test_the_next_agent_points_every_tied_node_at_the_answer(tmp_path, capsys):
     assert sorted(f.name for f in (tmp_path / "next").iterdir()) == ["C1.agent", "walk_curve_l.toml"]
 
 
+def _walk_curve_agent(folder: Path) -> Path:
+    """A0 whose walk and curving walks all read the walk's file (walk.toml): the curves are the
+    walk's twelve PARAMs and a $c_yaw of their own, which the file does not set."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "walk.toml").write_text("[params]\nlhip1 = 41.0\n")
+    return _a0_variant(folder, "W.agent", "USE WalkCurve_L, WalkCurve_R\n",
+                       'SKILL WalkFront_S WITH "walk.toml"\nSKILL WalkCurve_L WITH "walk.toml"\n'
+                       'SKILL WalkCurve_R WITH "walk.toml"\n', "WalkFront_S <-> WalkCurve_L, WalkCurve_R\n")
+
+
+def test_nodes_with_more_params_on_the_same_file_are_tied_to_it_and_not_back(tmp_path):
+    g = load_agent(_walk_curve_agent(tmp_path / "src"))
+    assert g.tied_nodes("WalkFront_S") == ("WalkCurve_L", "WalkCurve_R")
+    # a curve's candidate holds c_yaw, which the walk lacks: the walk is not tied to it
+    assert g.tied_nodes("WalkCurve_L") == ("WalkCurve_R",)
+
+
+def test_the_walks_candidate_goes_into_the_curves_and_keeps_their_own_params(tmp_path, monkeypatch):
+    import skilldsl.tasks.score as score
+    src = _walk_curve_agent(tmp_path / "src")
+    seen = []
+    real = score.run_trial
+
+    def spy(*a, **kw):
+        seen.append(kw.get("skills"))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(score, "run_trial", spy)
+    t, diags = TimeToScore.load(str(src), "WalkFront_S", cap_s=2.0)
+    assert not diags and t.tied == ("WalkCurve_L", "WalkCurve_R")
+    vals = {**t.space().mapping(t.space().defaults), "lhip1": 33.0}
+    t.evaluate(vals, 1)
+    (skills,) = seen
+    assert set(skills) == {"WalkFront_S", "WalkCurve_L", "WalkCurve_R"}
+    hip = lambda c: [kf.targets["llj3"] for kf in c.keyframes]    # noqa: E731
+    assert hip(skills["WalkCurve_L"])[0] == pytest.approx(33.0) == hip(skills["WalkFront_S"])[0]
+    # the curve's own $c_yaw is its template's default (3): the walk's file does not set it
+    assert skills["WalkCurve_L"].keyframes[0].targets["llj1"] == pytest.approx(-3.0)
+    # ... and the file's value where it does (the walk is warned, G105): kept, not reset
+    src2 = _walk_curve_agent(tmp_path / "src2")
+    (tmp_path / "src2" / "walk.toml").write_text("[params]\nlhip1 = 41.0\nc_yaw = 7.0\n")
+    seen.clear()
+    t2, _ = TimeToScore.load(str(src2), "WalkFront_S", cap_s=2.0)
+    t2.evaluate(vals, 1)
+    assert seen[0]["WalkCurve_L"].keyframes[0].targets["llj1"] == pytest.approx(-7.0)
+    assert hip(seen[0]["WalkCurve_L"])[0] == pytest.approx(33.0)
+
+
+def test_the_next_agent_points_the_curves_at_the_walks_answer(tmp_path, capsys):
+    src = _walk_curve_agent(tmp_path / "src")
+    rc = main(["optimize", str(src), "--skill", "WalkFront_S", "--budget", "2", "--popsize", "2", "--avg", "1",
+               "--cap", "2", "--workers", "1", "-q", "--out", str(tmp_path / "run"),
+               "--out-agent", str(tmp_path / "next" / "W1.agent")])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "also go into WalkCurve_L, WalkCurve_R" in cap.out
+    g = load_agent(tmp_path / "next" / "W1.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"]
+    files = {g.nodes[n].params_file for n in ("WalkFront_S", "WalkCurve_L", "WalkCurve_R")}
+    assert files == {tmp_path / "next" / "walk_front_s.toml"}
+    assert g.nodes["WalkCurve_L"].params == g.nodes["WalkFront_S"].params
+
+
 def test_a_skill_with_thresholds_in_another_folder_leaves_no_stale_behaviour_file(tmp_path, capsys):
     src = _local_agent(tmp_path / "src")
     (tmp_path / "src" / "mine.toml").write_text(Path("library/behaviours/drive_ball_to_goal.toml").read_text())
