@@ -1,5 +1,5 @@
-"""Variants of agent A5c (docs/results/issue11/curve/a5c) scored on the same trials: each variant
-is the agent's folder copied with some values changed (`c_yaw` goes into curve.toml, any other
+"""Variants of agent A5c (docs/results/issue11/curve/a5c, or the agent folder --base) scored on the
+same trials: each variant is the agent's folder copied with some values changed (`c_yaw` goes into curve.toml, any other
 name into the behaviour file's [params]), then `skilldsl score` on it.
 
     python docs/results/issue11/curve/sweep.py '{"c5": {"c_yaw": 5}, "t40": {"turn_on_deg": 40, "turn_off_deg": 25}}' \\
@@ -43,12 +43,17 @@ def paired(a: dict, b: dict) -> tuple[int, float, float]:
     return n, m, sd / math.sqrt(n)
 
 
-def variant(folder: Path, values: dict) -> Path:
+def variant(folder: Path, values: dict, base: Path = A5C) -> Path:
+    """A copy of the agent folder `base` (one .agent file, the behaviour file it names) in
+    `folder`, with `values` written in; returns the copy's agent file."""
     folder.mkdir(parents=True, exist_ok=True)
-    for f in A5C.iterdir():
-        shutil.copy(f, folder / f.name)
+    for f in base.iterdir():
+        if f.is_file():
+            shutil.copy(f, folder / f.name)
+    (agent,) = sorted(folder.glob("*.agent"))
+    behaviour = re.search(r'^BEHAVIOUR \S+ WITH "([^"/]+)"', agent.read_text(), flags=re.M).group(1)
     for name, v in values.items():
-        target = folder / ("curve.toml" if name == "c_yaw" else "behaviour_a5c.toml")
+        target = folder / ("curve.toml" if name == "c_yaw" else behaviour)
         text = target.read_text()
         line = f"{name} = {float(v)!r}"
         if re.search(rf"^{name} = ", text, flags=re.M):
@@ -56,7 +61,7 @@ def variant(folder: Path, values: dict) -> Path:
         else:
             text = text.replace("[params]\n", f"[params]\n{line}\n", 1)
         target.write_text(text)
-    return folder / "A5c.agent"
+    return agent
 
 
 def main(argv=None):
@@ -67,13 +72,14 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True, help="a folder per variant is made here")
     ap.add_argument("--ref", help="trials.csv or a run folder to pair against")
+    ap.add_argument("--base", type=Path, default=A5C, help="the agent folder the variants copy (default: a5c)")
     a = ap.parse_args(argv)
     ref = None
     for name, values in json.loads(a.variants).items():
         folder = Path(a.out) / name
         score = folder / "score"
         if not (score / "summary.json").exists():
-            agent = variant(folder / "agent", values)
+            agent = variant(folder / "agent", values, a.base)
             subprocess.run([sys.executable, "-m", "skilldsl", "score", str(agent), "--runs", str(a.runs),
                             "--seed", str(a.seed), "--workers", str(a.workers), "--out", str(score), "--quiet"],
                            check=True, stdout=subprocess.DEVNULL)
