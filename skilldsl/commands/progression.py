@@ -52,6 +52,8 @@ class Step:
     decouple_from: str | None = None
     role: str | None = None       # the behaviour role the step gives the node (before optimising it)
     what: str = ""
+    thresholds: tuple[str, ...] = ()   # with --role-thresholds: the thresholds that decide when the
+                                       # role plays, optimised together with the node
 
     @property
     def folder(self) -> str:
@@ -65,10 +67,12 @@ class Step:
 STEPS = (
     Step("A1", "WalkFront_S", what="WalkFront_S optimised under time-to-score"),
     Step("A2", "WalkFront_F", "WalkFront_S", "walk_front_fast",
-         "WalkFront_F decoupled from WalkFront_S, used as walk_front_fast, optimised with WalkFront_S fixed"),
-    Step("A3", "WalkBack_S", None, "walk_back", "WalkBack_S used as walk_back, optimised"),
+         "WalkFront_F decoupled from WalkFront_S, used as walk_front_fast, optimised with WalkFront_S fixed",
+         ("fast_dist", "fast_heading_deg")),
+    Step("A3", "WalkBack_S", None, "walk_back", "WalkBack_S used as walk_back, optimised",
+         ("back_dist", "back_bearing_deg", "close_ball_x")),
     Step("A4", "WalkBack_F", "WalkBack_S", "walk_back_fast",
-         "WalkBack_F decoupled from WalkBack_S, optimised"),
+         "WalkBack_F decoupled from WalkBack_S, optimised", ("back_fast_dist",)),
     Step("A5", "behaviour", what="the behaviour's thresholds optimised"),
 )
 NAMES = tuple(s.name for s in STEPS)
@@ -102,6 +106,11 @@ def register(sub):
     p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
                    help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
                         f"--quick {QUICK['reeval']})")
+    p.add_argument("--role-thresholds", action="store_true",
+                   help="steps A2-A4 also optimise the thresholds that decide when the role they give their node "
+                        "plays, together with the node (A2: " + ", ".join(STEPS[1].thresholds) + "; A3: "
+                        + ", ".join(STEPS[2].thresholds) + "; A4: " + ", ".join(STEPS[3].thresholds)
+                        + "); each step's record lists them (default: the node alone, as the paper)")
     p.add_argument("--quick", action="store_true",
                    help="a few minutes on 2 cores: budget 8, popsize 4, avg 1, cap 60 s, 3 re-evaluation trials "
                         "(options given explicitly still win)")
@@ -156,6 +165,38 @@ def fast_role(step: Step) -> str | None:
         return None
     from ..behaviours.drive import ROLES
     return step.role if step.role in ROLES else None
+
+
+def step_thresholds(step: Step, on: bool) -> tuple[str, ...]:
+    """The thresholds the step optimises with its node: with --role-thresholds, those of a role
+    the behaviour has and the step gives (none for A1 and A5, nor where the role is missing)."""
+    return step.thresholds if on and fast_role(step) else ()
+
+
+def _with_node_and_thresholds(start: Path, step: Step, values, thresholds, agent_out: Path, out: Path,
+                              settings: dict, kept: str):
+    """The step's agent when its node was optimised with some thresholds: the node's parameter
+    file, the behaviour file (the start's thresholds with the new values, its roles) and the agent
+    reading both, by way of an intermediate agent that is removed again. Returns (agent, node's
+    file, behaviour file); raises as with_params and with_behaviour do."""
+    from ..graph.decouple import params_file_name, with_behaviour, with_params
+    from ..tasks.score import _scoring
+    own = {k: v for k, v in values.items() if k not in thresholds}
+    thr = {**_scoring(str(start), False)[2].spec.values, **{k: values[k] for k in thresholds if k in values}}
+    stage = out / f"{step.name}_skill.agent"
+    what = "optimised answer" if kept == "answer" else "starting values, kept"
+    a, p = with_params(start, step.node, own, stage, params=out / params_file_name(step.node),
+                       note=f"{step.node}'s values for agent {step.name} (skilldsl progression: the {what})")
+    try:
+        a, b = with_behaviour(stage, thr, agent_out, params=out / f"behaviour_{step.name.lower()}.toml",
+                              origin=f"with {step.node}: {', '.join(thresholds)} (skilldsl progression: the {what})",
+                              comment=_comment(step, start, out, settings))
+    except BaseException:
+        Path(p).unlink(missing_ok=True)
+        raise
+    finally:
+        stage.unlink(missing_ok=True)
+    return a, p, b
 
 
 def _inside(path: Path, folder: Path) -> bool:
@@ -274,6 +315,8 @@ def command_line(args, steps) -> str:
         parts += ["--sigma0", f"{args.sigma0:g}"]
     if args.finalists:
         parts += ["--finalists", str(args.finalists)]
+    if getattr(args, "role_thresholds", False):
+        parts += ["--role-thresholds"]
     if len(steps) != len(STEPS):
         parts += ["--steps", ",".join(s.name for s in steps)]
     if args.workers is not None:
@@ -337,6 +380,9 @@ def cmd_progression(args) -> int:
             return fail(f"{out}: the progression there was run with other {', '.join(diff)} "
                         f"({was}); resume it with the "
                         f"same options" + (f":\n  {old} --resume" if old else "") + "\nor choose another --out")
+        if state.get("command") != command and command not in state.get("resumed_with", []):
+            # the same settings, another command line (--role-thresholds, --workers): recorded
+            state.setdefault("resumed_with", []).append(command)
     else:
         if (out / STATE).exists():
             return fail(f"{out} already holds a progression; pass --resume to continue it (finished steps are "
@@ -407,6 +453,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         t0 = time.perf_counter()
         print(f"== step {step.name} ({i} of {len(steps)}): {step.what}, from {_display(prev)}", flush=True)
         role = fast_role(step)
+        thresholds = step_thresholds(step, getattr(args, "role_thresholds", False))
         start = prev
         written: dict = {}
         if step.decouple_from or role:
@@ -420,12 +467,16 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                     written = derive_agent(
                         prev, start, decouple=(step.decouple_from, step.node) if step.decouple_from else None,
                         fast_params=out / params_file_name(step.node).replace(".toml", "_start.toml"),
-                        roles=roles, behaviour=out / f"behaviour_{step.name.lower()}.toml",
+                        roles=roles, behaviour=out / (f"behaviour_{step.name.lower()}"
+                                                      + ("_start" if thresholds else "") + ".toml"),
                         comment=_comment(step, prev, out, settings, start=True))
                 except (OSError, ValueError, OutputRefused) as e:
                     return fail(f"step {step.name}: {e}")
                 print(f"start : {', '.join(_display(p) for p in written.values())}")
-        task, diags = TimeToScore.load(str(start), step.node, cap_s=float(args.cap))
+        if thresholds:
+            print(f"{step.name}: {step.node} with the thresholds {', '.join(thresholds)}", flush=True)
+        task, diags = TimeToScore.load(str(start), step.node, cap_s=float(args.cap),
+                                       **({"thresholds": thresholds} if thresholds else {}))
         if diags:
             print(render_all(diags, color=use_color(sys.stderr)), file=sys.stderr)
         if task is None:
@@ -457,6 +508,8 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                 if step.behaviour:
                     a, p = with_behaviour(start, values, agent_out, params=out / f"behaviour_{step.name.lower()}.toml",
                                           comment=_comment(step, start, out, settings))
+                elif thresholds:
+                    a, p, b = _with_node_and_thresholds(start, step, values, thresholds, agent_out, out, settings, kept)
                 else:
                     a, p = with_params(start, step.node, values, agent_out, params=out / params_file_name(step.node),
                                        note=f"{step.node}'s values for agent {step.name} (skilldsl progression: "
@@ -474,9 +527,11 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         final = reevaluation(run, "final", args.reeval)
         seed_t = reevaluation(run, "seed", args.reeval)
         record = {"step": step.name, "node": step.node, "what": step.what, "from": _display(prev),
-                  "start_agent": _display(start), "agent": _display(a), "files": [_display(p)] + [
+                  "start_agent": _display(start), "agent": _display(a), "files": [_display(p)] + (
+                      [_display(b)] if thresholds else []) + [
                       _display(f) for f in written.values() if f != start],
-                  "role": role, "run": _display(run), "budget": args.budget, "evaluations": s["evaluations"],
+                  "role": role, "thresholds": list(thresholds),
+                  "run": _display(run), "budget": args.budget, "evaluations": s["evaluations"],
                   "popsize": args.popsize, "avg": args.avg, "seed": args.seed, "cap_s": float(args.cap),
                   "wall_seconds": round(float(s["wall_seconds"]), 2),
                   "step_wall_seconds": round(time.perf_counter() - t0, 2),

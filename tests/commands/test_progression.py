@@ -250,3 +250,39 @@ def test_quick_progression_end_to_end_and_resume(tmp_path, capsys):
     assert cap.out.count(": done (") == 5
     assert (out / prog.STATE).read_text() == text
     assert {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == before
+
+
+def test_role_thresholds_are_optimised_with_the_node_and_the_curves_follow_the_walk(tmp_path, capsys):
+    out = tmp_path / "prog"
+    rc = main(["progression", "--from", str(library_path("agents", "A0sc.agent")), "--out", str(out),
+               "--steps", "A1,A2", "--role-thresholds", "--budget", "2", "--popsize", "2", "--avg", "1",
+               "--cap", "4", "--reeval", "1", "--workers", "1", "-q"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "A2: WalkFront_F with the thresholds fast_dist, fast_heading_deg" in cap.out
+    state = json.loads((out / prog.STATE).read_text())
+    assert "--role-thresholds" in state["command"]
+    r1, r2 = state["steps"]
+    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg"]
+    # A1: the walk's answer went into both curves, which read the walk's new file
+    a1 = load_agent(out / "A1.agent")
+    assert {a1.nodes[n].params_file for n in ("WalkFront_S", "WalkCurve_L", "WalkCurve_R")} == {out / "walk_front_s.toml"}
+    # A2: its start reads the role's behaviour file, A2 its own with the thresholds; no stage agent is left
+    start, a2 = load_agent(out / "A2_start.agent"), load_agent(out / "A2.agent")
+    assert Path(start.behaviour.path) == out / "behaviour_a2_start.toml"
+    assert Path(a2.behaviour.path) == out / "behaviour_a2.toml" and not errors(a2)
+    assert not (out / "A2_skill.agent").exists()
+    assert [Path(f).name for f in r2["files"][:2]] == ["walk_front_f.toml", "behaviour_a2.toml"]
+    s2 = json.loads((out / "A2-WalkFront_F" / "summary.json").read_text())
+    spec = load_behaviour(a2.behaviour.path, list(a2.nodes))[0]
+    first = load_behaviour(start.behaviour.path, list(start.nodes))[0]
+    assert spec.skills["walk_front_fast"] == "WalkFront_F" and spec.skills["walk_curve_left"] == "WalkCurve_L"
+    # the answer's thresholds in the behaviour, its walk values in the node (or the start's, kept)
+    want = s2["params"] if r2["kept"] == "answer" else {**start.nodes["WalkFront_F"].values(), **{
+        k: first.values[k] for k in r2["thresholds"]}}
+    for k in r2["thresholds"]:
+        assert spec.values[k] == pytest.approx(want[k])
+    assert a2.nodes["WalkFront_F"].values() == pytest.approx({k: v for k, v in want.items() if k not in r2["thresholds"]})
+    # every other threshold is the start's
+    assert {k: v for k, v in spec.values.items() if k not in r2["thresholds"]} == \
+        pytest.approx({k: v for k, v in first.values.items() if k not in r2["thresholds"]})
