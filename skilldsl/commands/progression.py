@@ -2,7 +2,7 @@
 
     skilldsl progression [--from library/agents/A0.agent] --out DIR [--budget N] [--popsize P]
                          [--avg A] [--seed S] [--cap S] [--reeval R] [--workers W] [--quick]
-                         [--resume] [--steps A1,A2,...] [-q]
+                         [--resume] [--steps A1,A2,...] [--role-thresholds] [-q]
 
 Each step is an ordinary optimisation run folder under DIR (DIR/A1-WalkFront_S/, ...: the
 checkpoint, evaluations.jsonl, curve and summary of `skilldsl optimize`), followed by the agent
@@ -17,6 +17,10 @@ it makes, written into DIR:
 - A4: WalkBack_F decoupled from WalkBack_S (A4_start.agent; the role walk_back_fast where the
       behaviour has one), then optimised                                         -> A4.agent
 - A5: the behaviour's thresholds optimised (behaviour_a5.toml)                   -> A5.agent
+
+With --role-thresholds, A2-A4 optimise their node together with the thresholds that decide when
+its role plays (Step.thresholds); the start then reads behaviour_ak_start.toml, the step's agent
+behaviour_ak.toml.
 
 DIR/progression.json (written atomically after each step) records the options and, per step,
 its agent, budget, wall time and the answer's re-evaluated time to score (mean, standard
