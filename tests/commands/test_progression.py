@@ -286,3 +286,30 @@ def test_role_thresholds_are_optimised_with_the_node_and_the_curves_follow_the_w
     # every other threshold is the start's
     assert {k: v for k, v in spec.values.items() if k not in r2["thresholds"]} == \
         pytest.approx({k: v for k, v in first.values.items() if k not in r2["thresholds"]})
+
+
+def test_step_thresholds_only_with_the_option_and_a_role():
+    a1, a2, a3, a4, a5 = prog.STEPS
+    assert prog.step_thresholds(a2, False) == () and prog.step_thresholds(a1, True) == ()
+    assert prog.step_thresholds(a5, True) == ()
+    assert prog.step_thresholds(a2, True) == ("fast_dist", "fast_heading_deg")
+    assert prog.step_thresholds(a3, True) == ("back_dist", "back_bearing_deg", "close_ball_x")
+    assert prog.step_thresholds(a4, True) == ("back_fast_dist",)
+
+
+def test_role_thresholds_added_on_resume_apply_to_the_steps_not_yet_run(tmp_path, capsys):
+    out = tmp_path / "prog"
+    common = ["--out", str(out), "--budget", "2", "--popsize", "2", "--avg", "1", "--cap", "4", "--reeval", "1",
+              "--workers", "1", "-q"]
+    assert main(["progression", "--steps", "A1", *common]) == 0, capsys.readouterr().err
+    first = json.loads((out / prog.STATE).read_text())["command"]
+    rc = main(["progression", "--steps", "A1,A2", "--role-thresholds", "--resume", *common])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "A1: done (" in cap.out
+    state = json.loads((out / prog.STATE).read_text())
+    assert state["command"] == first and "--role-thresholds" not in first
+    assert len(state["resumed_with"]) == 1 and "--role-thresholds" in state["resumed_with"][0]
+    r1, r2 = state["steps"]
+    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg"]
+    assert Path(load_agent(out / "A2.agent").behaviour.path) == out / "behaviour_a2.toml"
