@@ -362,38 +362,23 @@ def _thresholds(args) -> tuple[str, ...]:
 
 def _write_agent_with_thresholds(args, summary, thresholds, comment=None) -> int:
     """A skill optimised with some thresholds: the node's parameter file, a behaviour file (the
-    agent's own thresholds with the new values) and the agent reading both. The node's file and
-    an intermediate agent are written first (with copies of the files the agent must carry into
-    its folder), then the behaviour's and the agent; the intermediate agent is removed, and on a
-    failure only those copies stay."""
+    agent's own thresholds with the new values) and the agent reading both
+    (decouple.with_params_and_behaviour)."""
     from ..files import OutputRefused
-    from ..graph.decouple import agent_inputs, skill_stage_agent, with_behaviour, with_params
-    from ..graph.load import load_agent
+    from ..graph.decouple import with_params_and_behaviour
     from ..tasks.score import _scoring
     out = Path(args.out_agent)
     vals = summary["params"]
     own = {k: v for k, v in vals.items() if k not in thresholds}
     thr = {**_scoring(args.skillfile, False)[2].spec.values, **{k: vals[k] for k in thresholds if k in vals}}
-    before = set(out.parent.iterdir()) if out.parent.is_dir() else set()
-    written = []
     try:
-        written += with_params(args.skillfile, args.skill, own, skill_stage_agent(out),
-                               note=f"{args.skill}'s own values under agent {out.stem} (from agent {args.skillfile})")
-        agent_path, behaviour_path = with_behaviour(
-            written[0], thr, out, origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}",
-            comment=comment)
+        agent_path, params_path, behaviour_path = with_params_and_behaviour(
+            args.skillfile, args.skill, own, thr, out,
+            note=f"{args.skill}'s own values under agent {out.stem} (from agent {args.skillfile})",
+            origin=f"with {args.skill}: {', '.join(thresholds)}, from {args.skillfile}", comment=comment)
     except (OSError, ValueError, OutputRefused) as e:
-        for f in written:
-            Path(f).unlink(missing_ok=True)
         return fail(str(e))
-    Path(written[0]).unlink()
-    # the intermediate agent carried the source's behaviour file, which the new agent replaces:
-    # whatever that step added and the new agent does not read goes again
-    reads = {p.resolve() for p in agent_inputs(load_agent(agent_path))}
-    for f in set(out.parent.iterdir()) - before:
-        if f.is_file() and f.resolve() not in reads:
-            f.unlink()
-    print(f"agent : {agent_path} (its {args.skill} reads {written[1]}, its behaviour {behaviour_path})")
+    print(f"agent : {agent_path} (its {args.skill} reads {params_path}, its behaviour {behaviour_path})")
     return 0
 
 

@@ -181,26 +181,19 @@ def _with_node_and_thresholds(start: Path, step: Step, values, thresholds, agent
                               settings: dict, kept: str):
     """The step's agent when its node was optimised with some thresholds: the node's parameter
     file, the behaviour file (the start's thresholds with the new values, its roles) and the agent
-    reading both, by way of an intermediate agent that is removed again. Returns (agent, node's
-    file, behaviour file); raises as with_params and with_behaviour do."""
-    from ..graph.decouple import params_file_name, with_behaviour, with_params
+    reading both (decouple.with_params_and_behaviour). Returns (agent, node's file, behaviour
+    file)."""
+    from ..graph.decouple import params_file_name, with_params_and_behaviour
     from ..tasks.score import _scoring
     own = {k: v for k, v in values.items() if k not in thresholds}
     thr = {**_scoring(str(start), False)[2].spec.values, **{k: values[k] for k in thresholds if k in values}}
-    stage = out / f"{step.name}_skill.agent"
     what = "optimised answer" if kept == "answer" else "starting values, kept"
-    a, p = with_params(start, step.node, own, stage, params=out / params_file_name(step.node),
-                       note=f"{step.node}'s values for agent {step.name} (skilldsl progression: the {what})")
-    try:
-        a, b = with_behaviour(stage, thr, agent_out, params=out / f"behaviour_{step.name.lower()}.toml",
-                              origin=f"with {step.node}: {', '.join(thresholds)} (skilldsl progression: the {what})",
-                              comment=_comment(step, start, out, settings))
-    except BaseException:
-        Path(p).unlink(missing_ok=True)
-        raise
-    finally:
-        stage.unlink(missing_ok=True)
-    return a, p, b
+    return with_params_and_behaviour(
+        start, step.node, own, thr, agent_out, params=out / params_file_name(step.node),
+        behaviour=out / f"behaviour_{step.name.lower()}.toml",
+        note=f"{step.node}'s values for agent {step.name} (skilldsl progression: the {what})",
+        origin=f"with {step.node}: {', '.join(thresholds)} (skilldsl progression: the {what})",
+        comment=_comment(step, start, out, settings))
 
 
 def _inside(path: Path, folder: Path) -> bool:

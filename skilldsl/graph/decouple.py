@@ -464,6 +464,35 @@ def with_behaviour(agent_path: str | Path, values, out_agent: str | Path, *, par
     return out, bpath
 
 
+def with_params_and_behaviour(agent_path: str | Path, node: str, own, thresholds, out_agent: str | Path, *,
+                              params: str | Path | None = None, behaviour: str | Path | None = None,
+                              note: str = "", origin: str | None = None,
+                              comment: str | None = None) -> tuple[Path, Path, Path]:
+    """A skill optimised together with some thresholds: write the node's parameter file (`own`),
+    a behaviour file holding `thresholds` (every threshold's value, the roles copied) and the
+    agent `out_agent` reading both. The node's file and an intermediate agent (skill_stage_agent)
+    are written first, with copies of the files the agent must carry into its folder; then the
+    behaviour's and the agent; the intermediate agent is removed again, with whatever it carried
+    that the new agent does not read. On a failure only those copies stay. Returns (agent, node's
+    parameter file, behaviour file); raises as with_params and with_behaviour do."""
+    from .load import load_agent
+    out = Path(out_agent)
+    before = set(out.parent.iterdir()) if out.parent.is_dir() else set()
+    written = list(with_params(agent_path, node, own, skill_stage_agent(out), params=params, note=note))
+    try:
+        agent, bpath = with_behaviour(written[0], thresholds, out, params=behaviour, origin=origin, comment=comment)
+    except BaseException:
+        for f in written:
+            Path(f).unlink(missing_ok=True)
+        raise
+    Path(written[0]).unlink()
+    reads = {f.resolve() for f in agent_inputs(load_agent(agent))}
+    for f in set(out.parent.iterdir()) - before:
+        if f.is_file() and f.resolve() not in reads:
+            f.unlink()
+    return agent, Path(written[1]), bpath
+
+
 # ---------------------------------------------------------------------------------------------
 # The progression's steps (skilldsl progression, docs/optimize.md "The progression")
 

@@ -175,12 +175,8 @@ class AgentGraph:
         own = key(self.nodes.get(name))
         if own is None:
             return ()
-        tied = []
-        for k, m in self.nodes.items():
-            other = key(m) if k != name else None
-            if other is not None and other[0] == own[0] and own[1] <= other[1]:
-                tied.append(k)
-        return tuple(tied)
+        others = ((k, key(m)) for k, m in self.nodes.items() if k != name)
+        return tuple(k for k, o in others if o is not None and o[0] == own[0] and own[1] <= o[1])
 
     def getup_for(self, direction: str, side: str | None = None) -> str | None:
         """The get-up for a fall in `direction` ("front", "back", "left", "right"): with `side`

@@ -352,7 +352,8 @@ class TimeToScore:
     def tied(self) -> tuple[str, ...]:
         """The other skill nodes that read the node's parameter file and have its PARAMs (the
         agent's WalkCurve_L and WalkCurve_R, say, or curves reading the walk's file): the
-        candidate's values go into them too, as the file's values would. Empty for the behaviour and for a node without its own file."""
+        candidate's values go into them too, as the file's values would. Empty for the behaviour
+        and for a node without its own file."""
         if self.node == self.BEHAVIOUR:
             return ()
         return self._setup()[0].tied_nodes(self.node)
@@ -428,11 +429,8 @@ class TimeToScore:
                                                     "scored": False, "time_s": self.cap_s, "kicks": 0,
                                                     "inconsistent": broken[0]})
             # a tied node with PARAMs of its own (a curve's $c_yaw) keeps its values for them
-            compiled = {}
-            for n in (self.node, *self.tied):
-                tmpl = agent.nodes[n].loaded.template
-                kept = {k: v for k, v in agent.nodes[n].params.items() if k in tmpl.params}
-                compiled[n] = tmpl.compile({**kept, **own})
+            compiled = {n: agent.nodes[n].loaded.template.compile({**agent.nodes[n].values(), **own})
+                        for n in (self.node, *self.tied)}
             r = run_trial(agent, world, factory, seed, cap_s=self.cap_s, kick_skills=kicks,
                           skills=compiled, behaviour_values=thr)
         # falls are paid for in time (the get-ups run on the clock); only a stuck robot counts as the
