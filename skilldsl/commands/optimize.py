@@ -411,6 +411,10 @@ def _print_run(s, out, unit):
         print(f"finalist {i}: {_fmt_stats(r, unit)}  [{r['label']}{'' if r['ok'] else ', falls or veers too often'}]"
               + ("  <- chosen" if r.get("chosen") else ""))
     print(f"answer: {_fmt_stats(s['final'], unit)}  [{s['answer']}, re-evaluated with fresh noise]")
+    d = s.get("answer_minus_seed")
+    if d:
+        print(f"answer minus seed: {d['mean']:+.4g} ± {d['stderr']:.2g} {unit}".rstrip()
+              + (f" (paired over the same {d['runs']} runs)" if d.get("paired") else " (unpaired: the two saw different noise)"))
     _print_runs(s["final"], unit, "the answer's re-evaluation")
     print(f"verdict: {s['verdict']}")
     if s.get("better_than_seed") is False:

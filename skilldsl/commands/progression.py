@@ -535,11 +535,21 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                   "kept": kept, "answer": s.get("answer"), "time_to_score": final if kept == "answer" else seed_t,
                   "answer_time_to_score": final, "seed_time_to_score": seed_t,
                   "verdict": s["verdict"], "better_than_seed": s.get("better_than_seed")}
+        d = s.get("answer_minus_seed")
+        if d:      # fitness is minus the time: the answer's time minus the starting values'
+            record["answer_minus_start_s"] = {"mean_s": round(-float(d["mean"]), 3),
+                                              "stderr_s": round(float(d["stderr"]), 3),
+                                              "runs": d.get("runs"), "paired": bool(d.get("paired"))}
         state["steps"] = [r for r in state["steps"] if r.get("step") != step.name] + [record]
         state["steps"].sort(key=lambda r: NAMES.index(r["step"]) if r.get("step") in NAMES else 99)
         write_state(out, state)
         done[step.name] = record
         print(f"{step.name}: answer {_fmt(final)}; starting values {_fmt(seed_t)}")
+        if d:
+            m = record["answer_minus_start_s"]
+            print(f"{step.name}: the answer minus the starting values: {m['mean_s']:+.2f} ± {m['stderr_s']:.2f} s"
+                  + (f", paired over the same {m['runs']} trials" if m["paired"] else
+                     " (unpaired: a run begun before the two re-evaluations shared their trials)"))
         if kept == "seed":
             print(f"{step.name}: the starting values are kept: {why_seed} (the answer stays in "
                   f"{_display(run)}/best_params.toml)")

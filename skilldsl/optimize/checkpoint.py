@@ -106,6 +106,9 @@ def _stats(s) -> bool:
             if not (isinstance(v, list) and all(isinstance(r, dict) and all(
                     x is None or isinstance(x, bool) or _num(x) for x in r.values()) for r in v)):
                 return False
+        elif k == "run_fitness":          # each run's fitness, for a paired comparison (null: none)
+            if not (isinstance(v, list) and len(v) == s["runs"] and all(_num(x, allow_none=True) for x in v)):
+                return False
         elif not (v is None or _num(v)):
             return False
     return True

@@ -7,9 +7,11 @@
   generations ourselves, so its between-generation maxfevals check never matters).
   Re-evaluations (the seed before, the answer after: 10 runs each) are reported separately.
 - One master seed. Every evaluation's seed is SeedSequence(master, spawn_key=key) with
-  key (0, generation, candidate, run) in the search, (1, run) for the seed's evaluation and
-  (2, run) for the final re-evaluation; the algorithm's own generator uses key (3,). So a run
-  gives the same numbers on any executor and any number of workers.
+  key (0, generation, candidate, run) in the search and (2, run) for both re-evaluations, the
+  seed's before and the answer's after: the two see the same noise, so their difference is
+  paired (summary.json's `answer_minus_seed`, mean and standard error). Runs before 2026-12-23
+  evaluated the seed on key (1, run), fresh noise of its own. The algorithm's own generator uses
+  key (3,). So a run gives the same numbers on any executor and any number of workers.
 - A checkpoint after every generation, written atomically (temp file + os.replace). Ctrl-C
   writes one too, including the evaluations of the unfinished generation already done, so
   `resume=True` loses nothing and ends exactly where an uninterrupted run would. The checkpoint
@@ -417,6 +419,30 @@ def stats(results: list, penalty: float | None = None, heading_limit_deg: float 
     return out
 
 
+FINAL_KEY = 2      # the seeds of both re-evaluations: (2, run)
+
+
+def answer_minus_seed(final: dict, seed: dict) -> dict:
+    """The answer's re-evaluation minus the seed's (fitness units; positive: the answer is
+    better): the mean and its standard error, paired run by run where the two saw the same noise
+    (both on key 2, as every run since 2026-12-23 does), else from the two standard errors."""
+    a, b = final.get("run_fitness"), seed.get("run_fitness")
+    paired = (final.get("key") == seed.get("key") and a is not None and b is not None
+              and len(a) == len(b) and len(a) > 1)
+    d = np.array([x - y for x, y in zip(a, b) if x is not None and y is not None] if paired else [], dtype=float)
+    if len(d) > 1:
+        return {"mean": float(np.mean(d)), "stderr": float(np.std(d, ddof=1) / math.sqrt(len(d))),
+                "runs": len(d), "paired": True}
+    se = math.sqrt(float(final.get("stderr") or 0.0) ** 2 + float(seed.get("stderr") or 0.0) ** 2)
+    return {"mean": float(final["mean"] - seed["mean"]), "stderr": se,
+            "runs": int(final.get("runs") or 0), "paired": False}
+
+
+def _public(ev: dict) -> dict:
+    """A re-evaluation as summary.json shows it: without the per-run list the checkpoint keeps."""
+    return {k: v for k, v in ev.items() if k != "run_fitness"}
+
+
 def _allowed(runs: int, rate: float) -> int:
     return int(runs * rate + 0.5)          # 1 of 10 (or 9), 3 of 30
 
@@ -734,11 +760,17 @@ class _Run:
         self.log.write([EvaluationLog.record(phase, values, s, r, run=i)
                         for i, ((_, s), r) in enumerate(zip(jobs, res))])
         state["partial"] = {}
-        return stats(res, self.penalty, self.hlimit, detail=True)
+        out = stats(res, self.penalty, self.hlimit, detail=True)
+        # which noise the runs saw, and each run's fitness: a paired comparison needs both
+        out["key"] = int(key0)
+        f = [r["fitness"] if r["fitness"] is not None else self.penalty for r in res]
+        out["run_fitness"] = [float(x) if x is not None and math.isfinite(x) else None for x in f]
+        return out
 
 
 class SeedPhase:
-    """1. The seed, re-evaluated like the answer will be."""
+    """1. The seed, re-evaluated like the answer will be, on the same seeds (key 2), so the two
+    re-evaluations pair run by run."""
 
     name = "seed"
 
@@ -747,7 +779,7 @@ class SeedPhase:
         if st["seed_eval"] is not None:
             return
         seed_values = run.space.mapping(run.space.defaults)
-        st["seed_eval"] = run.evaluate_fixed("seed", seed_values, 1,
+        st["seed_eval"] = run.evaluate_fixed("seed", seed_values, FINAL_KEY,
                                              f"re-evaluating the seed ({run.reeval_runs} runs)")
         st["phase"] = "search"
         run.checkpoint()
@@ -903,7 +935,7 @@ class FinalPhase:
         if run.finalists.k > 0:
             answer = self.select(run, answer)
         st["phase"] = "final"
-        st["final"] = run.evaluate_fixed("final", answer, 2, f"re-evaluating the answer ({run.reeval_runs} runs)")
+        st["final"] = run.evaluate_fixed("final", answer, FINAL_KEY, f"re-evaluating the answer ({run.reeval_runs} runs)")
         st["phase"] = "done"
         run.checkpoint()
 
@@ -1153,10 +1185,11 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
             summary["selection"] = [{**r, "chosen": i == state.get("chosen")} for i, r in enumerate(state["selection"])]
     if final and seed_eval:
         summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
+        summary["answer_minus_seed"] = answer_minus_seed(final, seed_eval)
     if final:
-        summary["final"] = {**final, **task.extra_summary(final["mean"])}
+        summary["final"] = {**_public(final), **task.extra_summary(final["mean"])}
     if seed_eval:
-        summary["seed_fitness"] = {**seed_eval, **task.extra_summary(seed_eval["mean"])}
+        summary["seed_fitness"] = {**_public(seed_eval), **task.extra_summary(seed_eval["mean"])}
     if meta:
         summary.update(meta)
     result = OptimizationResult(outdir, summary, answer, state["curve"], interrupted)

@@ -241,6 +241,11 @@ def test_quick_progression_end_to_end_and_resume(tmp_path, capsys):
     want = s1["params"] if rec["kept"] == "answer" else load_agent(A0).nodes["WalkFront_S"].values()
     assert load_agent(out / "A1.agent").nodes["WalkFront_S"].values() == pytest.approx(want)
     assert rec["time_to_score"] == (rec["answer_time_to_score"] if rec["kept"] == "answer" else rec["seed_time_to_score"])
+    # the answer and the starting values ran the same trials: their difference is paired
+    for r in state["steps"]:
+        d = r["answer_minus_start_s"]
+        assert d["paired"] is True and d["runs"] == prog.QUICK["reeval"]
+        assert d["mean_s"] == pytest.approx(r["answer_time_to_score"]["mean_s"] - r["seed_time_to_score"]["mean_s"], abs=2e-3)
     # --resume after a finished progression: nothing runs, nothing changes
     before = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
     text = (out / prog.STATE).read_text()
