@@ -175,7 +175,12 @@ def _assert_counted_once(res: dict, budget: int, popsize: int, avg: int) -> None
     for phase in ("seed", "final"):
         assert sorted(r["run"] for r in log if r["phase"] == phase) == list(range(REEVAL_RUNS))
     assert len(log) == gens * popsize * avg + 2 * REEVAL_RUNS
-    assert len({r["seed"] for r in log}) == len(log)          # every evaluation its own seed
+    # every evaluation its own seed, except that the seed's re-evaluation shares the final one's
+    # (a paired comparison)
+    own = [r for r in log if r["phase"] != "seed"]
+    assert len({r["seed"] for r in own}) == len(own)
+    assert ({r["run"]: r["seed"] for r in log if r["phase"] == "seed"}
+            == {r["run"]: r["seed"] for r in log if r["phase"] == "final"})
     assert s["evaluations"] == gens * popsize * avg and s["generations"] == s["planned_generations"] == gens
     errors = [r["error"] for r in log if "error" in r]
     assert s["failed_evaluations"] == 0 and not errors, errors[:3]

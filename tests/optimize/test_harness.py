@@ -48,7 +48,8 @@ def test_run_folder_contents(tmp_path, algo):
     # theirs (a paired comparison)
     own = [r for r in recs if r["phase"] != "seed"]
     assert len({r["seed"] for r in own}) == len(own)
-    assert [r["seed"] for r in recs if r["phase"] == "seed"] == [r["seed"] for r in recs if r["phase"] == "final"]
+    assert ({r["run"]: r["seed"] for r in recs if r["phase"] == "seed"}
+            == {r["run"]: r["seed"] for r in recs if r["phase"] == "final"})
     assert all({"params", "seed", "fitness", "wall"} <= set(r) for r in recs)
     assert (out / "curve.csv").read_text().count("\n") == s["generations"] + 1
     assert "p0\t" in (out / "best_params.txt").read_text()
