@@ -1182,7 +1182,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     if finalists:
         summary["finalists"] = finalists
         if state.get("selection") is not None:
-            summary["selection"] = [{**r, "chosen": i == state.get("chosen")} for i, r in enumerate(state["selection"])]
+            summary["selection"] = [{**_public(r), "chosen": i == state.get("chosen")}
+                                    for i, r in enumerate(state["selection"])]
     if final and seed_eval:
         summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
         summary["answer_minus_seed"] = answer_minus_seed(final, seed_eval)
