@@ -511,7 +511,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                     a, p = with_params(start, step.node, values, agent_out, params=out / params_file_name(step.node),
                                        note=f"{step.node}'s values for agent {step.name} (skilldsl progression: "
                                             f"the {'optimised answer' if kept == 'answer' else 'starting values, kept'})",
-                                       comment=_comment(step, start, out, settings))
+                                       comment=_comment(step, start, out, settings), freeze=True)
                 break
             except ValueError as e:
                 if kept == "answer":       # e.g. thresholds the behaviour refuses: keep the starting ones

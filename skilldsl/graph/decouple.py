@@ -168,24 +168,29 @@ def _rebase_edits(stmts, rebase, inline, skip=()) -> None:
         inline.setdefault(span.line, []).append((span.column - 1, span.end_column - 1, f'"{new}"'))
 
 
-def _carry_edits(stmts, src_dir: Path, out_dir: Path, inline, skip=(), taken=()) -> list[tuple[Path, str]]:
+def _carry_edits(stmts, src_dir: Path, out_dir: Path, inline, skip=(), taken=(),
+                 freeze: bool = False) -> list[tuple[Path, str]]:
     """Rebase the agent's relative USE, WITH and BEHAVIOUR paths from src_dir to out_dir, as
     _rebase_edits does, except that a file the rebased path would reach outside out_dir (and
     outside the library) is copied beside the new agent and named by its file name: score and
     optimize read only the agent's folder and the library (G005), so the new agent must carry
-    what it reads to be ready for the next step. Returns the copies to write, (path, text).
-    Raises ValueError for a USE glob that would leave out_dir, or two such files of one name."""
+    what it reads to be ready for the next step. With `freeze`, a WITH or BEHAVIOUR file in the
+    library is copied too (USE paths are still rebased): the new agent's folder then holds every
+    value it runs with, can be moved, and does not change when the library does. Returns the
+    copies to write, (path, text). Raises ValueError for a USE glob that would leave out_dir,
+    or two such files of one name."""
     from .load import _MAGIC, _inside, _roots
     if Path(src_dir).resolve() == Path(out_dir).resolve():
         return []
     roots = _roots(Path(out_dir), ())        # what the loader lets the new agent read (G005)
+    own = (os.path.realpath(out_dir),)
     copies: dict[str, tuple[Path, Path]] = {}
     names = {Path(t).name for t in taken}
     for value, span, is_use in _path_strings(stmts):
         if Path(value).is_absolute() or span in skip:
             continue
         target = Path(src_dir) / value
-        if _inside(target, roots):
+        if _inside(target, own if freeze and not is_use else roots):
             new = os.path.relpath(target.resolve(), Path(out_dir).resolve()).replace(os.sep, "/")
         else:
             if is_use and _MAGIC.search(value):
@@ -243,12 +248,14 @@ def agent_inputs(agent: AgentGraph) -> list[Path]:
 
 def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path, *,
                 params: str | Path | None = None, note: str = "", allow=(),
-                comment: str | None = None) -> tuple[Path, Path]:
+                comment: str | None = None, freeze: bool = False) -> tuple[Path, Path]:
     """Write a copy of the agent as `out_agent` (AGENT named after its file) in which skill
     `node` runs `values` from its own parameter file (`params`, default beside out_agent:
     walk_front_s.toml for WalkFront_S): the optimiser's answer, ready for the next step of the
-    progression. Every other line is kept; relative paths are rebased. Both files or neither;
-    never onto a file the agent reads. `comment` replaces the agent's leading comment block.
+    progression. Every other line is kept; relative paths are rebased (with `freeze`, the
+    parameter and behaviour files it reads in the library are copied beside it: _carry_edits).
+    All files or none; never onto a file the agent reads. `comment` replaces the agent's leading
+    comment block.
     Returns (agent file, parameter file); raises ValueError (with what is wrong) or OSError."""
     from ..files import write_all
     from ..lang.paramfile import format_toml
@@ -292,7 +299,7 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
             return max((s.span.line for s in stmts if isinstance(s, types)), default=0)
         after = last_line(Alias) or last_line(Initial) or last_line(Use) or last_line(AgentDecl)
         inserts.append((after, f'SKILL {node} WITH "{with_path}"'))
-    carried = _carry_edits(stmts, src.parent, out.parent, inline, skip, taken=[ppath, out])
+    carried = _carry_edits(stmts, src.parent, out.parent, inline, skip, taken=[ppath, out], freeze=freeze)
     text = with_comment(_apply(lines, inline, inserts, nl), comment)
     inputs = agent_inputs(agent)
     header = note or f"{node}'s own values under agent {out.stem} (from agent {agent.name})"

@@ -28,6 +28,33 @@ def test_with_params_writes_the_node_file_and_a_renamed_agent(tmp_path):
     assert sum(l.startswith("SKILL WalkFront_S") for l in a2.read_text().splitlines()) == 1
 
 
+def test_with_params_freeze_carries_the_library_files_it_reads(tmp_path):
+    """A progression's first step starts from a library agent; with freeze its agent carries the
+    behaviour (and every other WITH file) it read, so its folder can be moved and the library
+    edited without changing it. USE names still come from the library."""
+    from skilldsl.resources import library_path
+    sc = library_path("agents", "A0sc.agent")
+    plain, _ = with_params(sc, "WalkFront_S", {"lhip1": 41.5}, tmp_path / "plain" / "A1.agent")
+    assert '"../behaviours/' not in plain.read_text()            # rebased into the library, not copied
+    assert load_agent(plain).behaviour.path.resolve().parent == Path(library_path("behaviours")).resolve()
+    a, p = with_params(sc, "WalkFront_S", {"lhip1": 41.5}, tmp_path / "run" / "A1.agent", freeze=True)
+    beh = tmp_path / "run" / "drive_ball_to_goal_a0sc.toml"
+    assert beh.read_text() == Path(library_path("behaviours", "drive_ball_to_goal_a0sc.toml")).read_text()
+    assert 'BEHAVIOUR DriveBallToGoal WITH "drive_ball_to_goal_a0sc.toml"' in a.read_text()
+    # the tied curves read the new walk file, not the library's walk_front_s_a0.toml
+    assert "walk_front_s_a0.toml" not in a.read_text()
+    assert sorted(f.name for f in (tmp_path / "run").iterdir()) == ["A1.agent", "drive_ball_to_goal_a0sc.toml",
+                                                                      "walk_front_s.toml"]
+    moved = tmp_path / "elsewhere" / "deep"
+    moved.parent.mkdir()
+    (tmp_path / "run").rename(moved)
+    g = load_agent(moved / "A1.agent")
+    assert not [d for d in g.diagnostics if d.severity == "error"]
+    assert g.behaviour.path.resolve() == (moved / "drive_ball_to_goal_a0sc.toml").resolve()
+    assert g.nodes["WalkCurve_L"].params == {"lhip1": 41.5} == g.nodes["WalkFront_S"].params
+    assert set(g.edges) == set(load_agent(sc).edges)
+
+
 def test_with_params_never_overwrites_an_input(tmp_path):
     src = tmp_path / "A.agent"
     src.write_text(Path(A0).read_text().replace('"../behaviours/', '"' + str(Path("library/behaviours").resolve()) + "/"))
