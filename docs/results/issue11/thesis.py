@@ -10,7 +10,9 @@ Writes A0iso.agent (the library's A0 with the isolated walk) into --out, scores 
 `skilldsl score` on the same seeds (trial i has seed --seed + i), and prints both and their
 paired difference; thesis.json in --out has the figures. `--name A0int --task
 walk_front_interleaved` does the same for a walk optimised on another task (the agent
-A0int.agent, score-A0int/, thesis-A0int.json).
+A0int.agent, score-A0int/, thesis-A0int.json). `--start AGENT` puts the walk into another first
+agent than the library's A0 (`--start library/agents/A0sc.agent --name A0sciso`: the nodes that
+read WalkFront_S's file, the curves, take the walk too).
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     ap.add_argument("--name", default="A0iso", help="the agent's name (default A0iso)")
+    ap.add_argument("--start", help="the agent the walk goes into (default: the library's A0)")
     ap.add_argument("--task", default="walk_front", help="the task the --iso run optimised (default walk_front)")
     ap.add_argument("--a1-kept", metavar="DIR", help="pair against A1's score kept by keep.py in DIR (summary.json, "
                     "trials.csv; its agent files may have changed since) instead of scoring --a1")
@@ -77,9 +80,10 @@ def main(argv=None):
         # A0iso keeps the name it always had; any other name gets its own parameter file, so two
         # agents written into one --out never share (and overwrite) walk_front_s.toml
         own = None if a.name == "A0iso" else out / f"{a.name}_walk_front_s.toml"
-        with_params(library_path("agents", "A0.agent"), "WalkFront_S", values, iso_agent, params=own,
+        start = Path(a.start) if a.start else library_path("agents", "A0.agent")
+        with_params(start, "WalkFront_S", values, iso_agent, params=own,
                     note=f"WalkFront_S optimised alone ({a.task} task): {a.iso}",
-                    comment=f"A0 with the WalkFront_S optimised on its own ({a.task}), from {a.iso}")
+                    comment=f"{start.stem} with the WalkFront_S optimised on its own ({a.task}), from {a.iso}")
     res = {"iso": _score(iso_agent, a.runs, a.seed, a.workers, out / f"score-{a.name}"),
            "a1": _a1(a, out)}
     diff = paired(res["iso"]["times"], res["a1"]["times"]) or {"mean": float("nan"), "stderr": float("nan"), "n": 0}
@@ -93,7 +97,7 @@ def main(argv=None):
               f"goals {s['goals']}/{s['runs']}, falls {s['falls']}")
     print(f"{a.name} - A1, paired over {diff['n']} seeds: {mean:+.1f} ± {se:.1f} s "
           f"({'A1' if mean > 0 else a.name} faster)")
-    doc = {"iso_run": a.iso, "iso_task": a.task, "name": a.name, "a1_agent": a.a1, "runs": a.runs, "seed": a.seed,
+    doc = {"iso_run": a.iso, "iso_task": a.task, "name": a.name, "start": a.start or "library/agents/A0.agent", "a1_agent": a.a1, "runs": a.runs, "seed": a.seed,
            "agents": rows, "paired_difference_s": diff}
     atomic_write(out / ("thesis.json" if a.name == "A0iso" else f"thesis-{a.name}.json"), json.dumps(doc, indent=1))
 
