@@ -25,6 +25,7 @@ from skilldsl.graph.load import load_agent
 from skilldsl.resources import library_path
 
 A0 = Path(library_path("agents", "A0.agent"))
+A0SC = Path(library_path("agents", "A0sc.agent"))
 A2_LIB = Path(library_path("agents", "A2.agent"))
 BEHAVIOUR = Path(library_path("behaviours", "drive_ball_to_goal.toml"))
 
@@ -153,7 +154,8 @@ def test_with_comment_replaces_the_leading_comment_block():
 # -- the agents' text ----------------------------------------------------------------------------
 
 def test_the_decoupled_start_and_the_next_agent_have_the_library_shape(tmp_path):
-    a1, _ = with_params(A0, "WalkFront_S", {"lhip1": 41.0}, tmp_path / "A1.agent", comment="Agent A1")
+    """The library's A1-A5 are the progression from A0sc: its steps A1 and A2 give A2's graph."""
+    a1, _ = with_params(A0SC, "WalkFront_S", {"lhip1": 41.0}, tmp_path / "A1.agent", comment="Agent A1")
     assert a1.read_text().startswith("# Agent A1\nAGENT A1\n")
     w = derive_agent(a1, tmp_path / "A2_start.agent", decouple=("WalkFront_S", "WalkFront_F"),
                      fast_params=tmp_path / "walk_front_f_start.toml", roles={"walk_front_fast": "WalkFront_F"},
@@ -161,9 +163,9 @@ def test_the_decoupled_start_and_the_next_agent_have_the_library_shape(tmp_path)
     assert set(w) == {"agent", "params", "behaviour"}
     text = w["agent"].read_text()
     for line in ('AGENT A2_start', 'SKILL WalkFront_F = WalkFront_S WITH "walk_front_f_start.toml"',
-                 'WalkFront_S -> WalkFront_S, WalkFront_F', 'WalkFront_F -> WalkFront_S, WalkFront_F',
-                 'REQUIRE WalkFront_F ONLY_VIA WalkFront_S', 'SKILL WalkFront_S WITH "walk_front_s.toml"'):
-        assert line in text.splitlines(), line
+                 'WalkFront_F -> WalkFront_S, WalkFront_F', 'REQUIRE WalkFront_F ONLY_VIA WalkFront_S',
+                 'SKILL WalkFront_S WITH "walk_front_s.toml"', 'SKILL WalkCurve_L WITH "walk_front_s.toml"'):
+        assert line in [ln.split("#", 1)[0].rstrip() for ln in text.splitlines()], line
     assert 'BEHAVIOUR DriveBallToGoal WITH "behaviour_a2.toml"' in text
     start = load_agent(w["agent"])
     assert not errors(start)
@@ -180,7 +182,7 @@ def test_the_decoupled_start_and_the_next_agent_have_the_library_shape(tmp_path)
     assert g.nodes["WalkFront_F"].params == {"lhip1": 44.0} and g.nodes["WalkFront_S"].params == {"lhip1": 41.0}
     assert Path(g.behaviour.path) == tmp_path / "behaviour_a2.toml"
     # the library is never written
-    assert "walk_front_fast = \"WalkFront_F\"\n" not in BEHAVIOUR.read_text()
+    assert "walk_front_fast = \"WalkFront_F\"\n" not in (A0SC.parent.parent / "behaviours" / "drive_ball_to_goal_a0sc.toml").read_text()
 
 
 def test_derive_agent_refuses_bad_roles_and_writes_nothing(tmp_path):

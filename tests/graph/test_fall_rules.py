@@ -242,7 +242,7 @@ def test_the_agent_cli_check_shows_the_fall_warning(capsys, write_agent):
 # -- the skill machine's pre-flight ---------------------------------------------------------------
 
 @pytest.mark.parametrize("name, behaviour", [
-    ("A0", "drive_ball_to_goal.toml"), ("A1", "drive_ball_to_goal.toml"), ("A2", "drive_ball_to_goal_a2.toml"),
+    ("A0", "drive_ball_to_goal.toml"), ("A1", "drive_ball_to_goal_a0sc.toml"), ("A2", "drive_ball_to_goal_a2.toml"),
     ("A3", "drive_ball_to_goal_a3.toml"), ("A4", "drive_ball_to_goal_a4.toml"), ("A5", "drive_ball_to_goal_a5.toml")])
 def test_library_agents_have_getups_and_a_behaviour(name, behaviour):
     g = load_agent(library_path("agents", f"{name}.agent"))

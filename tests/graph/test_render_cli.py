@@ -40,7 +40,7 @@ def test_every_transition_is_drawn_once(a2):
 def test_mermaid_and_markdown(a2):
     mm = render(a2, "mermaid")
     assert mm.count("-->") == len(a2.edges) + 1     # + the start arrow
-    assert "class s1_WalkFront_S,s2_WalkFront_F own" in mm
+    assert "class s1_WalkFront_S,s2_WalkCurve_L,s3_WalkCurve_R,s4_WalkFront_F own" in mm   # the curves read the walk's file
     md = render(a2, "md")
     assert "| **Stand** (initial) |" in md and "own: `walk_front_f.toml`" in md
     assert md.count("\n| ") == len(a2.nodes) + 1

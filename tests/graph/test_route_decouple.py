@@ -21,7 +21,8 @@ def test_fast_walk_to_turn_passes_through_slow_walk(a2):
 
 
 def test_kick_only_from_stand(a2):
-    assert route(a2, "WalkFront_F", "Kick_L") == ["WalkFront_F", "WalkFront_S", "Stand", "Kick_L"]
+    # the walk stops through WalkStop on its way into Stand (the library's A2 comes from A0sc)
+    assert route(a2, "WalkFront_F", "Kick_L") == ["WalkFront_F", "WalkFront_S", "WalkStop", "Stand", "Kick_L"]
     assert route(a2, "Kick_R", "WalkFront_F") == ["Kick_R", "Stand", "WalkFront_S", "WalkFront_F"]
 
 
@@ -102,7 +103,7 @@ def test_decouple_of_a3_gives_a4(tmp_path):
 
 
 def test_decouple_keeps_comments_and_layout():
-    a1 = load_agent(AGENTS / "A1.agent")
+    a1 = load_agent(AGENTS / "A0.agent")
     res = decouple_text(a1, "WalkFront_S", "WalkFront_F")
     old, new = a1.file.text.splitlines(), res.text.splitlines()
     added = [ln for ln in new if ln not in old]

@@ -203,7 +203,7 @@ class Hangs(NoisyQuadratic):
 def test_an_evaluation_past_the_wall_time_limit_is_a_penalty_and_the_run_goes_on(tmp_path):
     t = Hangs()
     t0 = time.perf_counter()
-    res = optimize(t, t.space(), out=tmp_path / "r", eval_timeout=0.2, **KW)
+    res = optimize(t, t.space(), out=tmp_path / "r", eval_timeout=0.5, **KW)   # 0.2 s was passed by plain evaluations on a loaded machine
     assert time.perf_counter() - t0 < 60
     recs = [json.loads(line) for line in (tmp_path / "r" / "evaluations.jsonl").read_text().splitlines()]
     slow = [r for r in recs if r.get("timeout")]

@@ -63,7 +63,8 @@ def test_the_stop_is_routed_and_stops_the_robot_squarer_than_stand(world, seed):
     i = played.index("WalkStop")
     assert played[i - 1] == "WalkFront_S" and played[i + 1] == "Stand"
     assert "WalkStop" not in played_direct
-    # after one pass: 22-25 degrees of coast to the left straight into Stand, 0-10 through the
-    # stop (seeds 0-5, measured when this was written)
+    # after one pass of the library's walk (A1's, the progression from A0sc): 16-23 degrees of
+    # coast to the left straight into Stand, 3-9 through the stop (seeds 0-5, measured on
+    # 2026-12-23; the earlier A1's walk: 22-25 and 0-10)
     assert y_direct > 15.0
-    assert abs(y_stop) < y_direct - 10.0, (y_stop, y_direct)
+    assert abs(y_stop) < 10.0 and abs(y_stop) < y_direct - 5.0, (y_stop, y_direct)
