@@ -236,6 +236,9 @@ def test_quick_progression_end_to_end_and_resume(tmp_path, capsys):
     roles = load_behaviour(a5.behaviour.path, list(a5.nodes))[0].skills
     assert roles["walk_back"] == "WalkBack_S" and roles["walk_front_fast"] == "WalkFront_F"
     assert set(a5.nodes) >= {"WalkFront_F", "WalkBack_F"} and Path(a5.behaviour.path).parent == out
+    # A1 carries the start agent's behaviour file: every agent reads only the folder (and skills by name)
+    a1 = load_agent(out / "A1.agent")
+    assert Path(a1.behaviour.path).parent == out and Path(a1.behaviour.path).read_text() == BEHAVIOUR.read_text()
     # each agent runs the answer, or the starting values where the answer was no better
     s1 = json.loads((out / "A1-WalkFront_S" / "summary.json").read_text())
     rec = state["steps"][0]
