@@ -68,6 +68,9 @@ def register(sub):
                    help="before the final re-evaluation, re-evaluate the algorithm's answer, the search's K best "
                         "candidates and the seed on the same --reeval seeds and keep the best that falls in at "
                         "most 1 of 10 (default 0: the algorithm's answer, as the paper)")
+    p.add_argument("--common-seeds", action="store_true",
+                   help="every candidate of a generation runs the same --avg trials (common random numbers; each "
+                        "generation new ones), so the search ranks them on the same noise")
     p.add_argument("--reeval", type=whole(1), default=REEVAL_RUNS, metavar="N",
                    help=f"noisy runs re-evaluating the seed, each finalist and the answer (default {REEVAL_RUNS})")
     p.add_argument("--out", help="run folder (default runs/SKILL-TASK-ALGO-sSEED)")
@@ -241,6 +244,8 @@ def _command_line(args) -> str:
         parts += ["--sigma0", repr(args.sigma0)]
     if getattr(args, "finalists", 0):
         parts += ["--finalists", str(args.finalists)]
+    if getattr(args, "common_seeds", False):
+        parts += ["--common-seeds"]
     if getattr(args, "reeval", REEVAL_RUNS) != REEVAL_RUNS:
         parts += ["--reeval", str(args.reeval)]
     if args.eval_timeout != EVAL_TIMEOUT:
@@ -304,6 +309,7 @@ def cmd_optimize(args) -> int:
             res = optimize(task, space, algo=args.algo, budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, executor=handle, out=args.out, resume=args.resume, sigma0=args.sigma0,
                            eval_timeout=args.eval_timeout, finalists=args.finalists, reeval_runs=args.reeval,
+                           common_seeds=args.common_seeds,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
         return fail(str(e))

@@ -45,8 +45,9 @@ from .report import fail, use_color
 STATE = "progression.json"
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3, "cap": 300.0, "reeval": 10}
 QUICK = {"budget": 8, "popsize": 4, "avg": 1, "cap": 60.0, "reeval": 3}
-SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0", "finalists")   # what --resume must find unchanged
-SETTING_DEFAULTS = {"sigma0": 1.0, "finalists": 0}      # a record written before the setting existed ran with this
+SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0", "finalists",
+            "common_seeds")   # what --resume must find unchanged
+SETTING_DEFAULTS = {"sigma0": 1.0, "finalists": 0, "common_seeds": False}   # a record written before the setting existed ran with this
 
 
 @dataclass(frozen=True)
@@ -107,6 +108,10 @@ def register(sub):
                    help="per step, re-evaluate CMA-ES's answer, the search's K best candidates and the starting "
                         "values on the same --reeval trials and keep the best that falls at most 1 in 10 "
                         "(default 0: CMA-ES's answer)")
+    p.add_argument("--common-seeds", action="store_true",
+                   help="in each step's search, every candidate of a generation runs the same --avg trials "
+                        "(common random numbers): a skill the agent seldom plays is then compared on the trials "
+                        "where it matters")
     p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
                    help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
                         f"--quick {QUICK['reeval']})")
@@ -312,6 +317,8 @@ def command_line(args, steps) -> str:
         parts += ["--sigma0", f"{args.sigma0:g}"]
     if args.finalists:
         parts += ["--finalists", str(args.finalists)]
+    if getattr(args, "common_seeds", False):
+        parts += ["--common-seeds"]
     if getattr(args, "role_thresholds", False):
         parts += ["--role-thresholds"]
     if len(steps) != len(STEPS):
@@ -358,7 +365,7 @@ def cmd_progression(args) -> int:
         return fail(why)
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
                 "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0),
-                "finalists": args.finalists}
+                "finalists": args.finalists, "common_seeds": bool(getattr(args, "common_seeds", False))}
     command = command_line(args, steps)
     resume_hint = f"{command} --resume"
     found = sorted(f.name for f in out.iterdir()) if out.exists() else []
@@ -483,6 +490,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         try:
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, sigma0=float(args.sigma0), finalists=args.finalists, executor=handle, out=run,
+                           common_seeds=bool(getattr(args, "common_seeds", False)),
                            resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),

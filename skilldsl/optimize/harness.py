@@ -12,6 +12,11 @@
   paired (summary.json's `answer_minus_seed`, mean and standard error). Runs before 2026-12-23
   evaluated the seed on key (1, run), fresh noise of its own. The algorithm's own generator uses
   key (3,). So a run gives the same numbers on any executor and any number of workers.
+- `common_seeds=True` (common random numbers): the search's key is (5, generation, run), so
+  every candidate of a generation runs the same `avg` trials, and the algorithm ranks them on the
+  same noise; each generation draws new trials. Where most of a trial does not depend on the
+  candidate (a skill the agent seldom plays), the difference between two candidates then comes
+  only from the trials where they differ. Re-evaluations are unchanged.
 - A checkpoint after every generation, written atomically (temp file + os.replace). Ctrl-C
   writes one too, including the evaluations of the unfinished generation already done, so
   `resume=True` loses nothing and ends exactly where an uninterrupted run would. The checkpoint
@@ -58,7 +63,7 @@ from .checkpoint import CHECKPOINT, FORMAT, LEGACY_CHECKPOINT
 from .executors import ExecutorHandle, make_executor
 
 REEVAL_RUNS = 10
-OPTIONAL_CONFIG = {"finalists": 0}      # settings a run's config holds only when not the default
+OPTIONAL_CONFIG = {"finalists": 0, "common_seeds": False}   # settings a run's config holds only when not the default
 EVAL_TIMEOUT = 60.0        # wall seconds one simulation may take (a walk takes about 0.25 s)
 
 
@@ -791,9 +796,14 @@ class SearchPhase:
 
     name = "search"
 
-    def __init__(self, algo, popsize, avg, generations, budget, out_label):
+    def __init__(self, algo, popsize, avg, generations, budget, out_label, common_seeds: bool = False):
         self.algo, self.popsize, self.avg, self.generations, self.budget = algo, popsize, avg, generations, budget
-        self.out_label = out_label
+        self.out_label, self.common_seeds = out_label, common_seeds
+
+    def seed(self, master: int, g: int, c: int, r: int) -> int:
+        """Run r of candidate c in generation g: its own trial, or with common_seeds the
+        generation's r-th trial, the same for every candidate."""
+        return derive_seed(master, 5, g, r) if self.common_seeds else derive_seed(master, 0, g, c, r)
 
     def run(self, run: _Run, algorithm) -> None:
         st, space, rep, popsize, avg = run.state, run.space, run.rep, self.popsize, self.avg
@@ -809,7 +819,7 @@ class SearchPhase:
             if len(xs) != popsize:
                 raise RunError(f"algorithm {self.algo} asked {len(xs)} candidates, expected {popsize}")
             values = [space.mapping(space.clip(space.from_unit(x))) for x in xs]
-            jobs = [(values[c], derive_seed(run.seed, 0, g, c, r)) for c in range(popsize) for r in range(avg)]
+            jobs = [(values[c], self.seed(run.seed, g, c, r)) for c in range(popsize) for r in range(avg)]
             try:
                 res = run.dispatch(jobs, st["partial"].get("search"), on_result=rep.advance)
             except _Partial as p:
@@ -1062,13 +1072,14 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
              write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT,
-             finalists: int = 0) -> OptimizationResult:
+             finalists: int = 0, common_seeds: bool = False) -> OptimizationResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
     (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
     seconds one simulation may take before it is stopped and scored the task's penalty (0 or None:
     no limit). `finalists`: how many of the search's best candidates compete with the algorithm's
-    answer and the seed in a selection before the final re-evaluation (module docstring)."""
+    answer and the seed in a selection before the final re-evaluation; `common_seeds`: every
+    candidate of a generation on the same trials (module docstring)."""
     _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists)
     budget, popsize, avg, seed, finalists = int(budget), int(popsize), int(avg), int(seed), int(finalists)
     per_gen = popsize * avg
@@ -1080,7 +1091,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     config = _roundtrip({"task": task.describe(), "algo": algo, "budget": budget, "popsize": popsize, "avg": avg,
                          "seed": seed, "generations": generations, "params": space.to_list(),
                          "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0),
-                         **({"finalists": finalists} if finalists else {})})
+                         **({"finalists": finalists} if finalists else {}),
+                         **({"common_seeds": True} if common_seeds else {})})
     rep = as_progress(progress)
     commit = git_commit()           # the code this process runs (a resumed run: the last part's)
     outdir = Path(out) if out is not None else None
@@ -1123,7 +1135,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                hlimit=heading_limit(task), finalists=pool)
     own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
-                                       f"{algo} on {task.name} (seed {seed}"),
+                                       f"{algo} on {task.name} (seed {seed}", common_seeds=bool(common_seeds)),
               FinalPhase(answer_label=own_answer)]
     interrupted = False
     broken = None
@@ -1184,6 +1196,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         if state.get("selection") is not None:
             summary["selection"] = [{**_public(r), "chosen": i == state.get("chosen")}
                                     for i, r in enumerate(state["selection"])]
+    if common_seeds:
+        summary["common_seeds"] = True
     if final and seed_eval:
         summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
         summary["answer_minus_seed"] = answer_minus_seed(final, seed_eval)

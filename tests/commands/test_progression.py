@@ -107,6 +107,9 @@ def test_a_progression_folder_is_resumed_only_with_its_own_options(tmp_path, cap
     # nor without finalists: it ran with none
     rc, _, err = run_cli(["--out", str(out), "--resume", "--quick", "--finalists", "3"], capsys)
     assert rc == 2 and "finalists" in err and "same options" in err
+    # nor without common seeds: its searches gave each evaluation its own trial
+    rc, _, err = run_cli(["--out", str(out), "--resume", "--quick", "--common-seeds"], capsys)
+    assert rc == 2 and "common_seeds" in err and "same options" in err
     (out / prog.STATE).write_text("[1, 2]")
     rc, _, err = run_cli(["--out", str(out), "--resume", "--quick"], capsys)
     assert rc == 2 and "not a progression record" in err
