@@ -317,7 +317,7 @@ def command_line(args, steps) -> str:
         parts += ["--sigma0", f"{args.sigma0:g}"]
     if args.finalists:
         parts += ["--finalists", str(args.finalists)]
-    if getattr(args, "common_seeds", False):
+    if args.common_seeds:
         parts += ["--common-seeds"]
     if getattr(args, "role_thresholds", False):
         parts += ["--role-thresholds"]
@@ -365,7 +365,7 @@ def cmd_progression(args) -> int:
         return fail(why)
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
                 "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0),
-                "finalists": args.finalists, "common_seeds": bool(getattr(args, "common_seeds", False))}
+                "finalists": args.finalists, "common_seeds": args.common_seeds}
     command = command_line(args, steps)
     resume_hint = f"{command} --resume"
     found = sorted(f.name for f in out.iterdir()) if out.exists() else []
@@ -490,7 +490,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         try:
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, sigma0=float(args.sigma0), finalists=args.finalists, executor=handle, out=run,
-                           common_seeds=bool(getattr(args, "common_seeds", False)),
+                           common_seeds=args.common_seeds,
                            resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),
