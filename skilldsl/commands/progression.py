@@ -2,7 +2,7 @@
 
     skilldsl progression [--from library/agents/A0.agent] --out DIR [--budget N] [--popsize P]
                          [--avg A] [--seed S] [--cap S] [--reeval R] [--workers W] [--quick]
-                         [--resume] [--steps A1,A2,...] [--role-thresholds] [-q]
+                         [--resume] [--steps A1,A2,...] [--role-thresholds] [--common-seeds] [-q]
 
 Each step is an ordinary optimisation run folder under DIR (DIR/A1-WalkFront_S/, ...: the
 checkpoint, evaluations.jsonl, curve and summary of `skilldsl optimize`), followed by the agent

@@ -1135,7 +1135,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                hlimit=heading_limit(task), finalists=pool)
     own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
-                                       f"{algo} on {task.name} (seed {seed}", common_seeds=bool(common_seeds)),
+                                       f"{algo} on {task.name} (seed {seed}", common_seeds=common_seeds),
               FinalPhase(answer_label=own_answer)]
     interrupted = False
     broken = None

@@ -21,8 +21,7 @@ def _records(out):
 
 def _clean(t, params):
     """The quadratic without its noise."""
-    x = np.array([params[f"p{i}"] for i in range(t.n)])
-    return -float(np.sum(((x - t.optimum) / t.width) ** 2))
+    return NoisyQuadratic(n=t.n, optimum=t.optimum, width=t.width, noise=0.0).evaluate(params, 0).fitness
 
 
 def test_every_candidate_of_a_generation_runs_the_same_trials(tmp_path):

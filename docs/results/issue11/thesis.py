@@ -97,8 +97,8 @@ def main(argv=None):
               f"goals {s['goals']}/{s['runs']}, falls {s['falls']}")
     print(f"{a.name} - A1, paired over {diff['n']} seeds: {mean:+.1f} ± {se:.1f} s "
           f"({'A1' if mean > 0 else a.name} faster)")
-    doc = {"iso_run": a.iso, "iso_task": a.task, "name": a.name, "start": a.start or "library/agents/A0.agent", "a1_agent": a.a1, "runs": a.runs, "seed": a.seed,
-           "agents": rows, "paired_difference_s": diff}
+    doc = {"iso_run": a.iso, "iso_task": a.task, "name": a.name, "start": a.start or "library/agents/A0.agent",
+           "a1_agent": a.a1, "runs": a.runs, "seed": a.seed, "agents": rows, "paired_difference_s": diff}
     atomic_write(out / ("thesis.json" if a.name == "A0iso" else f"thesis-{a.name}.json"), json.dumps(doc, indent=1))
 
 
