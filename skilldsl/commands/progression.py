@@ -4,6 +4,10 @@
                          [--avg A] [--seed S] [--cap S] [--reeval R] [--workers W] [--quick]
                          [--resume] [--steps A1,A2,...] [--role-thresholds] [--common-seeds] [-q]
 
+`--from AGENT --steps A3,A4,A5` (any later first step) begins the progression there: AGENT, copied
+into DIR as A2.agent with every file it reads (decouple.frozen_copy), stands for the step before,
+and progression.json records it under "given".
+
 Each step is an ordinary optimisation run folder under DIR (DIR/A1-WalkFront_S/, ...: the
 checkpoint, evaluations.jsonl, curve and summary of `skilldsl optimize`), followed by the agent
 it makes, written into DIR:
@@ -20,7 +24,8 @@ it makes, written into DIR:
 
 With --role-thresholds, A2-A4 optimise their node together with the thresholds that decide when
 its role plays (Step.thresholds); the start then reads behaviour_ak_start.toml, the step's agent
-behaviour_ak.toml.
+behaviour_ak.toml. A threshold that is 0 there, a use of the role switched off (A2's
+dribble_fast_dist: the dribble with the fast walk), starts at Step.starts' value.
 
 DIR/progression.json (written atomically after each step) records the options and, per step,
 its agent, budget, wall time and the answer's re-evaluated time to score (mean, standard
@@ -59,6 +64,8 @@ class Step:
     what: str = ""
     thresholds: tuple[str, ...] = ()   # with --role-thresholds: the thresholds that decide when the
                                        # role plays, optimised together with the node
+    starts: tuple[tuple[str, float], ...] = ()   # with them: where such a threshold is 0 (that use
+                                                 # of the role off), the value the step starts it at
 
     @property
     def folder(self) -> str:
@@ -73,7 +80,7 @@ STEPS = (
     Step("A1", "WalkFront_S", what="WalkFront_S optimised under time-to-score"),
     Step("A2", "WalkFront_F", "WalkFront_S", "walk_front_fast",
          "WalkFront_F decoupled from WalkFront_S, used as walk_front_fast, optimised with WalkFront_S fixed",
-         ("fast_dist", "fast_heading_deg")),
+         ("fast_dist", "fast_heading_deg", "dribble_fast_dist"), (("dribble_fast_dist", 2.0),)),
     Step("A3", "WalkBack_S", None, "walk_back", "WalkBack_S used as walk_back, optimised",
          ("back_dist", "back_bearing_deg", "close_ball_x")),
     Step("A4", "WalkBack_F", "WalkBack_S", "walk_back_fast",
@@ -83,6 +90,12 @@ STEPS = (
 NAMES = tuple(s.name for s in STEPS)
 
 
+def _with_unit(threshold: str, value: float) -> str:
+    from ..behaviours.drive import SPACE
+    unit = next((p.unit for p in SPACE.params if p.name == threshold), "")
+    return f"{value:g} {unit}".strip()
+
+
 def register(sub):
     p = sub.add_parser("progression", help="the paper's A0 -> A5 sequence: each step an optimisation run (Table 3)",
                        description="Runs the paper's progression A0 -> A1 -> ... -> A5 under time-to-score: "
@@ -90,7 +103,9 @@ def register(sub):
                                    "in a resumable run folder under --out and writes the next agent there. "
                                    "Docs: docs/optimize.md, 'The progression'.")
     p.add_argument("--from", dest="source", metavar="AGENT.agent", default=None,
-                   help="the agent step A1 starts from (default: the library's A0.agent)")
+                   help="the agent step A1 starts from (default: the library's A0.agent); with --steps "
+                        "beginning later (A3,A4,A5), the agent that first step starts from, in place of the "
+                        "step before's: it is copied into --out with the files it reads, as that step's agent")
     p.add_argument("--out", required=True, metavar="DIR", help="folder of the steps' run folders, agents and progression.json")
     p.add_argument("--budget", type=whole(1), default=None,
                    help=f"simulations per step (default {DEFAULTS['budget']}; --quick {QUICK['budget']}; the paper: 15000)")
@@ -119,6 +134,8 @@ def register(sub):
                    help="steps A2-A4 also optimise the thresholds that decide when the role they give their node "
                         "plays, together with the node (A2: " + ", ".join(STEPS[1].thresholds) + "; A3: "
                         + ", ".join(STEPS[2].thresholds) + "; A4: " + ", ".join(STEPS[3].thresholds)
+                        + "; where " + ", ".join(f"{k} is 0 (off) it starts at {_with_unit(k, v)}"
+                                                  for st in STEPS for k, v in st.starts)
                         + "); each step's record lists them (default: the node alone, as the paper)")
     p.add_argument("--quick", action="store_true",
                    help="a few minutes on 2 cores: budget 8, popsize 4, avg 1, cap 60 s, 3 re-evaluation trials "
@@ -182,6 +199,26 @@ def step_thresholds(step: Step, on: bool) -> tuple[str, ...]:
     return step.thresholds if on and fast_role(step) else ()
 
 
+def _begun_with(run: Path) -> set[str] | None:
+    """The parameters a half-finished step's run optimises (its checkpoint's), or None."""
+    try:
+        state = json.loads((run / "checkpoint.json").read_text(encoding="utf-8"))
+        return {p["name"] for p in state["config"]["params"]}
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        return None
+
+
+def start_values(step: Step, thresholds, prev: Path) -> dict[str, float]:
+    """The thresholds the step's start sets (Step.starts): those it optimises that are 0 in the
+    agent it starts from, that is, a use of its role switched off there, which a search starting
+    at the bottom of the range would seldom switch on."""
+    if not thresholds or not step.starts:
+        return {}
+    from ..tasks.score import _scoring
+    now = _scoring(str(prev), False)[2].spec.values
+    return {k: float(v) for k, v in step.starts if k in thresholds and float(now.get(k, 0.0)) == 0.0}
+
+
 def _with_node_and_thresholds(start: Path, step: Step, values, thresholds, agent_out: Path, out: Path,
                               settings: dict, kept: str):
     """The step's agent when its node was optimised with some thresholds: the node's parameter
@@ -206,8 +243,10 @@ def _inside(path: Path, folder: Path) -> bool:
     return real == root or real.startswith(root.rstrip(os.sep) + os.sep)
 
 
-def check_source(source: str, out: Path) -> str | None:
-    """Why `source` cannot start the progression into `out`, or None."""
+def check_source(source: str, out: Path, first: Step | None = None) -> str | None:
+    """Why `source` cannot start the progression into `out`, or None. `first`: the step it starts
+    (None: A1; a later one for a progression begun after A1, whose source is copied into `out`
+    with the files it reads, so they may lie anywhere)."""
     from ..graph.checks import runnable_diagnostics
     from ..graph.decouple import agent_inputs
     from ..graph.load import load_agent
@@ -223,14 +262,19 @@ def check_source(source: str, out: Path) -> str | None:
         from ..diagnostics import render_all
         print(render_all(bad, color=use_color(sys.stderr)), file=sys.stderr)
         return f"--from {source}: the agent has errors (above); fix them first"
-    for node in ("WalkFront_S", "WalkBack_S"):
+    later = first is not None and first.name != NAMES[0]
+    begin = STEPS.index(first) if later else 0
+    made = {s.node for s in STEPS[begin:] if s.decouple_from}            # what the steps decouple
+    need = {s.decouple_from or s.node for s in STEPS[begin:] if not s.behaviour}
+    for node in sorted(need, key=["WalkFront_S", "WalkBack_S"].index):
         n = agent.nodes.get(node)
         if n is None or n.loaded is None or n.loaded.template is None:
             return f"--from {source}: agent {agent.name} has no skill {node} with a template (the progression optimises it)"
-    for node in ("WalkFront_F", "WalkBack_F"):
+    for node in sorted(made, key=["WalkFront_F", "WalkBack_F"].index):
         if node in agent.nodes:
             return (f"--from {source}: agent {agent.name} already has {node}; the progression decouples it "
-                    f"itself: start from an agent without it (such as A0)")
+                    f"itself: start from an agent without it (such as "
+                    f"{'A0' if not later else NAMES[STEPS.index(next(s for s in STEPS if s.node == node)) - 1]})")
     if agent.behaviour is None or agent.behaviour.path is None:
         return f"--from {source}: agent {agent.name} has no BEHAVIOUR file (the progression adds roles to it)"
     lib = library_path()
@@ -239,10 +283,42 @@ def check_source(source: str, out: Path) -> str | None:
             return (f"--out {out} holds {f}, one of the progression's inputs (the agent {source} or a file it "
                     f"reads): refusing to write there; choose another folder")
     for f in agent_inputs(agent)[1:]:
-        if not _inside(f, lib):
+        if not later and not _inside(f, lib):
             return (f"--from {source} reads {f}, which is outside the library: the agents the progression writes "
                     f"in {out} may read only their own folder and the library; start from an agent whose "
                     f"skills, parameter and behaviour files lie in the library")
+    return None
+
+
+def step_outputs(step: Step) -> set[str]:
+    """The names of the files a step may write into the progression's folder (beside its run
+    folder)."""
+    names = {f"{step.name}.agent", f"{step.name}_start.agent", f"{step.name}_skill.agent",
+             f"behaviour_{step.name.lower()}.toml", f"behaviour_{step.name.lower()}_start.toml"}
+    if not step.behaviour:
+        from ..graph.decouple import params_file_name
+        own = params_file_name(step.node)
+        names |= {own, own.replace(".toml", "_start.toml")}
+    return names
+
+
+def _copy_given(source: str, out: Path, given: str, steps, settings: dict) -> str | None:
+    """A progression begun after A1: the --from agent copied into `out` as GIVEN.agent with every
+    file it reads (decouple.frozen_copy), so that the folder holds all its agents run with and
+    the next step starts from it as from a step's agent. Why it cannot be, or None."""
+    from ..files import OutputRefused
+    from ..graph.decouple import frozen_copy
+    first = NAMES[NAMES.index(given) + 1]
+    reserved = set().union(*(step_outputs(s) for s in STEPS[NAMES.index(first):])) | {STATE}
+    try:
+        frozen_copy(source, out / f"{given}.agent", reserved=reserved,
+                    comment=f"Agent {given}: {source}, copied with the files it reads, where the progression "
+                            f"(docs/optimize.md, 'The progression') begins at step {first}.\n"
+                            f"Copied by skilldsl progression (budget {settings['budget']}, popsize "
+                            f"{settings['popsize']}, avg {settings['avg']}, seed {settings['seed']}, cap "
+                            f"{settings['cap_s']:g} s).")
+    except (OSError, ValueError, OutputRefused) as e:
+        return f"--from {source}: cannot copy it into {out} ({e}); nothing was run"
     return None
 
 
@@ -349,8 +425,28 @@ def cmd_progression(args) -> int:
     if args.budget < args.popsize * args.avg:
         return fail(f"--budget {args.budget} is smaller than one generation ({args.popsize} x {args.avg} = "
                     f"{args.popsize * args.avg} trials)")
+    explicit = args.source is not None
     args.source = args.source or default_source()
     out = Path(args.out)
+    # the step whose agent --from stands for (a progression begun at A2 or later: "given"), or None
+    given = None
+    if args.resume and (out / STATE).is_file():
+        try:
+            given = (read_state(out).get("given") or {}).get("step")
+        except ValueError:
+            given = None                 # read_state's own message comes below
+    elif explicit and steps[0].name != "A1":
+        given = NAMES[NAMES.index(steps[0].name) - 1]
+    if given is not None:
+        if given not in NAMES[1:-1]:
+            return fail(f"{out / STATE}: 'given' names step {given!r}, not one of {', '.join(NAMES[1:-1])}; "
+                        "nothing was changed")
+        after = NAMES[NAMES.index(given) + 1:]
+        if args.steps is None:
+            steps = [s for s in steps if s.name in after]
+        elif any(s.name not in after for s in steps):
+            return fail(f"--out {out}: the progression there begins at step {after[0]}, from {args.source} "
+                        f"(copied as {given}.agent); its steps are {', '.join(after)}")
     if out.exists() and not out.is_dir():
         return fail(f"--out {out}: exists and is not a folder" + (
             " (it is the agent given as --from)" if Path(args.source).exists() and os.path.samefile(out, args.source) else ""))
@@ -360,7 +456,7 @@ def cmd_progression(args) -> int:
     why = mujoco_problem()
     if why:
         return fail(why)
-    why = check_source(args.source, out)
+    why = check_source(args.source, out, first=None if given is None else STEPS[NAMES.index(given) + 1])
     if why:
         return fail(why)
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
@@ -401,16 +497,27 @@ def cmd_progression(args) -> int:
     chosen = {s.name for s in steps}
     for s in steps:
         k = NAMES.index(s.name)
-        if k and NAMES[k - 1] not in chosen | done:
+        if k and NAMES[k - 1] not in chosen | done | {given}:
             return fail(f"step {s.name} starts from the agent step {NAMES[k - 1]} makes ({NAMES[k - 1]}.agent), "
                         f"which {out} does not hold yet: run that step first (--steps "
                         f"{','.join(NAMES[k - 1:NAMES.index(steps[-1].name) + 1])})")
 
     if not (out / STATE).exists():
+        made = not out.exists()
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             return fail(f"{out}: cannot make the folder ({e.strerror or e})")
+        if given is not None:
+            why = _copy_given(args.source, out, given, steps, settings)
+            if why:
+                if made:
+                    try:
+                        out.rmdir()
+                    except OSError:
+                        pass
+                return fail(why)
+            state["given"] = {"step": given, "agent": f"{given}.agent", "from": args.source}
         write_state(out, state)
 
     from ..optimize import make_executor
@@ -444,6 +551,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
     from ..optimize.progress import default_progress
     from ..tasks.score import TimeToScore
     done = {r.get("step"): r for r in state["steps"] if isinstance(r, dict)}
+    given = (state.get("given") or {}).get("step")
     for i, step in enumerate(steps, 1):
         agent_out = out / f"{step.name}.agent"
         if step.name in done and agent_out.exists():
@@ -451,13 +559,17 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
             continue
         k = NAMES.index(step.name)
         prev = Path(args.source) if k == 0 else out / f"{NAMES[k - 1]}.agent"
-        if not prev.exists() or (k > 0 and NAMES[k - 1] not in done):
+        if not prev.exists() or (k > 0 and NAMES[k - 1] not in done and NAMES[k - 1] != given):
             return fail(f"step {step.name} starts from {_display(prev)}, which step {NAMES[k - 1]} makes: "
                         f"run that step first (--steps {','.join(NAMES[k - 1:])})")
         t0 = time.perf_counter()
         print(f"== step {step.name} ({i} of {len(steps)}): {step.what}, from {_display(prev)}", flush=True)
         role = fast_role(step)
         thresholds = step_thresholds(step, getattr(args, "role_thresholds", False))
+        began = _begun_with(out / step.folder)
+        if began is not None and thresholds:
+            # a half-finished step continues as it began: the thresholds its checkpoint optimises
+            thresholds = tuple(t for t in thresholds if t in began)
         start = prev
         written: dict = {}
         if step.decouple_from or role:
@@ -468,12 +580,16 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                       f"the behaviour never asks for it (its fitness is the agent's, whatever its values)")
             if not start.exists():
                 try:
+                    starts = start_values(step, thresholds, prev)
+                    if starts:
+                        print(f"{step.name}: the start switches on " + ", ".join(
+                            f"{k} = {v:g}" for k, v in starts.items()) + " (0, off, where it starts from)")
                     written = derive_agent(
                         prev, start, decouple=(step.decouple_from, step.node) if step.decouple_from else None,
                         fast_params=out / params_file_name(step.node).replace(".toml", "_start.toml"),
                         roles=roles, behaviour=out / (f"behaviour_{step.name.lower()}"
                                                       + ("_start" if thresholds else "") + ".toml"),
-                        comment=_comment(step, prev, out, settings, start=True))
+                        comment=_comment(step, prev, out, settings, start=True), values=starts)
                 except (OSError, ValueError, OutputRefused) as e:
                     return fail(f"step {step.name}: {e}")
                 print(f"start : {', '.join(_display(p) for p in written.values())}")

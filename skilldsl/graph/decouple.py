@@ -17,6 +17,7 @@ BEHAVIOUR line, comments) is kept as it is; the new skill falls to the same get-
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -308,6 +309,43 @@ def with_params(agent_path: str | Path, node: str, values, out_agent: str | Path
     return out, ppath
 
 
+def frozen_copy(agent_path: str | Path, out_agent: str | Path, *, comment: str | None = None,
+                reserved=()) -> list[Path]:
+    """Write a copy of the agent as `out_agent` (AGENT named after its file) that holds every
+    value it runs with: the parameter and behaviour files it reads, in the library or not, are
+    copied beside it by file name and read from there; USE paths are rebased (_carry_edits with
+    freeze). A carried file named in `reserved` (a name something else will write there) is
+    refused. All files or none; never onto a file the agent reads. Returns the files written,
+    the agent last; raises ValueError (with what is wrong) or OSError."""
+    from ..files import write_all
+    from .load import load_agent
+    src = Path(agent_path)
+    agent = load_agent(src)
+    bad = [d for d in agent.diagnostics if d.is_error]
+    if bad:
+        raise ValueError(f"{src}: {bad[0].message}")
+    out = Path(out_agent)
+    _check_agent_file_name(out)
+    if Path(os.path.realpath(src.parent)) == Path(os.path.realpath(out.parent)):
+        raise ValueError(f"{out}: a frozen copy must be written in another folder than {src}'s")
+    af = agent.file
+    nl = "\r\n" if "\r\n" in af.text else "\n"
+    inline: dict = {}
+    for st in af.statements:
+        if isinstance(st, AgentDecl):
+            sp = st.name.span
+            inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
+    carried = _carry_edits(af.statements, src.parent, out.parent, inline, (), taken=[out], freeze=True)
+    clash = sorted(d.name for d, _ in carried if d.name in set(reserved))
+    if clash:
+        raise ValueError(f"{src} reads {', '.join(clash)}, which would be copied into {out.parent} where "
+                         f"{'it is' if len(clash) == 1 else 'they are'} written later: rename "
+                         f"{'that file' if len(clash) == 1 else 'those files'} (and the agent's WITH) first")
+    text = with_comment(_apply(af.text.splitlines(), inline, [], nl), comment)
+    write_all([*carried, (out, text)], agent_inputs(agent), newline="")
+    return [d for d, _ in carried] + [out]
+
+
 def check_out_agent(agent_path: str | Path, out_agent: str | Path, *, node: str | None = None,
                     behaviour: bool = False, allow=()) -> None:
     """What with_params (`node`), with_behaviour (`behaviour`) or both (a skill with thresholds)
@@ -517,6 +555,37 @@ def with_comment(text: str, comment: str | None) -> str:
     return nl.join(head + lines[i:]) + nl
 
 
+def behaviour_with_values(text: str, values, note: str = "") -> str:
+    """A behaviour file's text with each threshold of `values` (name -> number) set in its
+    [params] table: an active `name = ...` line has its value replaced (a comment after it gives
+    way to `note`), else the line is added after the table's last one (a missing [params] table
+    is added before [skills]). Everything else is kept as written."""
+    nl = "\r\n" if "\r\n" in text else "\n"
+    lines = text.splitlines()
+    hdr = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[\s*params\s*\]\s*(#.*)?$", ln)), None)
+    if hdr is None:
+        at = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[", ln)), len(lines))
+        lines[at:at] = ["[params]", ""]
+        hdr = at
+    tail = f"   # {note}" if note else ""
+    for name, value in dict(values).items():
+        if not _NAME.match(str(name)):
+            raise ValueError(f"threshold {name!r}: not a name")
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"threshold {name} = {value!r}: not a finite number")
+        end = next((j for j in range(hdr + 1, len(lines)) if re.match(r"\s*\[", lines[j])), len(lines))
+        line = f"{name} = {v!r}{tail}"
+        active = re.compile(rf"\s*{re.escape(name)}\s*=")
+        i = next((j for j in range(hdr + 1, end) if active.match(lines[j])), None)
+        if i is not None:
+            lines[i] = line
+            continue
+        i = max((j + 1 for j in range(hdr + 1, end) if re.match(r"\s*[A-Za-z_]", lines[j])), default=hdr + 1)
+        lines.insert(i, line)
+    return nl.join(lines) + nl
+
+
 def behaviour_with_roles(text: str, roles, note: str = "") -> str:
     """A behaviour file's text with its [skills] table giving each role of `roles` (role ->
     skill name) that skill: an active `role = ...` line has its value replaced; a commented-out
@@ -553,13 +622,15 @@ def behaviour_with_roles(text: str, roles, note: str = "") -> str:
 
 def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tuple[str, str] | None = None,
                  fast_params: str | Path | None = None, roles=None, behaviour: str | Path | None = None,
-                 comment: str | None = None, role_note: str | None = None, allow=()) -> dict[str, Path]:
+                 comment: str | None = None, role_note: str | None = None, allow=(),
+                 values=None) -> dict[str, Path]:
     """Write a copy of the agent as `out_agent` (AGENT named after its file), optionally with
     `decouple` = (skill, fast): `fast` decoupled from `skill` as `decouple()` does (its starting
     values written to `fast_params`, default beside out_agent: params_file_name(fast)); and with
     `roles` (role -> skill): the behaviour file copied to `behaviour` (default beside out_agent:
-    behaviour_NAME.toml) with those roles set (behaviour_with_roles), the BEHAVIOUR line reading
-    it. `comment` replaces the leading comment block. Relative paths are rebased. Every file or
+    behaviour_NAME.toml) with those roles set (behaviour_with_roles) and the thresholds of
+    `values` (threshold -> number, behaviour_with_values), the BEHAVIOUR line reading it.
+    `comment` replaces the leading comment block. Relative paths are rebased. Every file or
     none; never onto a file the agent reads. Returns {"agent": ..., "params": ..., "behaviour": ...}
     (those written); raises ValueError (with what is wrong) or OSError."""
     from ..files import write_all
@@ -600,23 +671,29 @@ def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tup
         if isinstance(st, AgentDecl):
             sp = st.name.span
             inline.setdefault(sp.line, []).append((sp.column - 1, sp.end_column - 1, out.stem))
-    if roles:
+    if roles or values:
         ref = agent.behaviour
         bst = next((st for st in af.statements if isinstance(st, BehaviourStmt) and st.path_span is not None), None)
         if ref is None or ref.path is None or bst is None:
-            raise ValueError(f"agent {agent.name} has no BEHAVIOUR file whose roles could be set")
+            raise ValueError(f"agent {agent.name} has no BEHAVIOUR file whose roles or thresholds could be set")
         bpath = Path(behaviour) if behaviour is not None else out.parent / f"behaviour_{out.stem.lower()}.toml"
         try:
             from ..files import read_source
-            btext = behaviour_with_roles(read_source(ref.path), roles,
-                                         note=role_note if role_note is not None else f"agent {out.stem} and later")
+            note = role_note if role_note is not None else f"agent {out.stem} and later"
+            btext = read_source(ref.path)
+            if roles:
+                btext = behaviour_with_roles(btext, roles, note=note)
+            if values:
+                btext = behaviour_with_values(btext, values, note=f"{note}: its starting value")
         except (OSError, UnicodeDecodeError) as exc:
             raise ValueError(f"cannot read the behaviour file {ref.path}: {exc}") from None
         from ..behaviours import parse_behaviour
         _, bdiags = parse_behaviour(btext, str(bpath), names)
         berr = [d for d in bdiags if d.is_error]
         if berr:
-            raise ValueError(f"the behaviour with roles {dict(roles)} would not load "
+            what = " and ".join(x for x in (f"roles {dict(roles)}" if roles else "",
+                                            f"thresholds {dict(values)}" if values else "") if x)
+            raise ValueError(f"the behaviour with {what} would not load "
                              f"({berr[0].code}: {berr[0].message}); nothing written")
         sp = bst.path_span
         skip.add(sp)

@@ -17,6 +17,7 @@ from skilldsl.commands import progression as prog
 from skilldsl.graph.checks import check, runnable_diagnostics
 from skilldsl.graph.decouple import (
     behaviour_with_roles,
+    behaviour_with_values,
     derive_agent,
     with_comment,
     with_params,
@@ -149,6 +150,27 @@ def test_roles_are_written_into_the_behaviour_file():
         behaviour_with_roles(text, {"walk back": "X"})
 
 
+def test_thresholds_are_set_in_the_behaviour_file_and_the_rest_is_kept():
+    text = BEHAVIOUR.read_text()
+    new = behaviour_with_values(text, {"dribble_fast_dist": 2, "fast_dist": 1.25}, note="A2's start")
+    got, was = tomllib.loads(new), tomllib.loads(text)
+    assert got["params"] == {**was["params"], "dribble_fast_dist": 2.0, "fast_dist": 1.25}
+    assert got["skills"] == was["skills"] and got["behaviour"] == was["behaviour"]
+    assert "dribble_fast_dist = 2.0   # A2's start" in new.splitlines()
+    # the other lines, comments included, are the file's own
+    assert [ln for ln in new.splitlines() if "dribble_fast_dist" not in ln and not ln.startswith("fast_dist")] == \
+        [ln for ln in text.splitlines() if "dribble_fast_dist" not in ln and not ln.startswith("fast_dist")]
+    # a threshold the table lacks is added to it (before [skills]); no [params] table: one is added
+    added = tomllib.loads(behaviour_with_values('[params]\nfast_dist = 1.0\n\n[skills]\nstand = "Stand"\n',
+                                                {"lost_s": 3}))
+    assert added == {"params": {"fast_dist": 1.0, "lost_s": 3.0}, "skills": {"stand": "Stand"}}
+    assert tomllib.loads(behaviour_with_values('[skills]\nstand = "Stand"\n', {"lost_s": 3})) == \
+        {"params": {"lost_s": 3.0}, "skills": {"stand": "Stand"}}
+    for bad in ({"fast dist": 1.0}, {"fast_dist": float("nan")}):
+        with pytest.raises(ValueError):
+            behaviour_with_values(text, bad)
+
+
 def test_with_comment_replaces_the_leading_comment_block():
     assert with_comment("# old\n# older\nAGENT A\n# kept\n", "new\nlines") == "# new\n# lines\nAGENT A\n# kept\n"
     assert with_comment("AGENT A\n", None) == "AGENT A\n"
@@ -272,11 +294,12 @@ def test_role_thresholds_are_optimised_with_the_node_and_the_curves_follow_the_w
                "--cap", "4", "--reeval", "1", "--workers", "1", "-q"])
     cap = capsys.readouterr()
     assert rc == 0, cap.err
-    assert "A2: WalkFront_F with the thresholds fast_dist, fast_heading_deg" in cap.out
+    assert "A2: WalkFront_F with the thresholds fast_dist, fast_heading_deg, dribble_fast_dist" in cap.out
+    assert "A2: the start switches on dribble_fast_dist = 2 (0, off, where it starts from)" in cap.out
     state = json.loads((out / prog.STATE).read_text())
     assert "--role-thresholds" in state["command"]
     r1, r2 = state["steps"]
-    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg"]
+    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg", "dribble_fast_dist"]
     # A1: the walk's answer went into both curves, which read the walk's new file
     a1 = load_agent(out / "A1.agent")
     assert {a1.nodes[n].params_file for n in ("WalkFront_S", "WalkCurve_L", "WalkCurve_R")} == {out / "walk_front_s.toml"}
@@ -290,6 +313,19 @@ def test_role_thresholds_are_optimised_with_the_node_and_the_curves_follow_the_w
     spec = load_behaviour(a2.behaviour.path, list(a2.nodes))[0]
     first = load_behaviour(start.behaviour.path, list(start.nodes))[0]
     assert spec.skills["walk_front_fast"] == "WalkFront_F" and spec.skills["walk_curve_left"] == "WalkCurve_L"
+    # the dribble with the fast walk, off in A0sc, starts on (2 m); every other threshold is A1's
+    was = load_behaviour(load_agent(out / "A1.agent").behaviour.path, list(start.nodes))[0]
+    assert was.values["dribble_fast_dist"] == 0.0 and first.values["dribble_fast_dist"] == 2.0
+    assert {k: v for k, v in first.values.items() if k != "dribble_fast_dist"} == \
+        {k: v for k, v in was.values.items() if k != "dribble_fast_dist"}
+    seed = [json.loads(ln) for ln in (out / "A2-WalkFront_F" / "evaluations.jsonl").read_text().splitlines()
+            if json.loads(ln).get("phase") == "seed"]
+    assert seed and all(r["params"]["dribble_fast_dist"] == 2.0 for r in seed)
+    # what a resume of the step reads back from its checkpoint: the node's values and the thresholds
+    assert prog._begun_with(out / "A2-WalkFront_F") == set(start.nodes["WalkFront_F"].values()) | set(r2["thresholds"])
+    assert prog._begun_with(out / "A1-WalkFront_S") == set(a1.nodes["WalkFront_S"].values())
+    (out / "A1-WalkFront_S" / "checkpoint.json").write_text("{not json")
+    assert prog._begun_with(out / "A1-WalkFront_S") is None and prog._begun_with(out / "nothing") is None
     # the answer's thresholds in the behaviour, its walk values in the node (or the start's, kept)
     want = s2["params"] if r2["kept"] == "answer" else {**start.nodes["WalkFront_F"].values(), **{
         k: first.values[k] for k in r2["thresholds"]}}
@@ -305,9 +341,21 @@ def test_step_thresholds_only_with_the_option_and_a_role():
     a1, a2, a3, a4, a5 = prog.STEPS
     assert prog.step_thresholds(a2, False) == () and prog.step_thresholds(a1, True) == ()
     assert prog.step_thresholds(a5, True) == ()
-    assert prog.step_thresholds(a2, True) == ("fast_dist", "fast_heading_deg")
+    assert prog.step_thresholds(a2, True) == ("fast_dist", "fast_heading_deg", "dribble_fast_dist")
     assert prog.step_thresholds(a3, True) == ("back_dist", "back_bearing_deg", "close_ball_x")
     assert prog.step_thresholds(a4, True) == ("back_fast_dist",)
+
+
+def test_a_use_of_the_role_that_is_off_starts_on_and_one_that_is_on_is_kept():
+    a1, a2, a3, a4, a5 = prog.STEPS
+    on = prog.step_thresholds(a2, True)
+    # A1 dribbles with the slow walk only (dribble_fast_dist 0): step A2 starts it at 2 m
+    assert prog.start_values(a2, on, Path(library_path("agents", "A1.agent"))) == {"dribble_fast_dist": 2.0}
+    # the library's A5 dribbles with the fast walk already (0.05 m): its value is kept
+    assert prog.start_values(a2, on, Path(library_path("agents", "A5.agent"))) == {}
+    # without --role-thresholds the step sets nothing, nor do the steps without starts
+    assert prog.start_values(a2, (), Path(library_path("agents", "A1.agent"))) == {}
+    assert prog.start_values(a3, prog.step_thresholds(a3, True), Path(library_path("agents", "A2.agent"))) == {}
 
 
 def test_role_thresholds_added_on_resume_apply_to_the_steps_not_yet_run(tmp_path, capsys):
@@ -324,5 +372,85 @@ def test_role_thresholds_added_on_resume_apply_to_the_steps_not_yet_run(tmp_path
     assert state["command"] == first and "--role-thresholds" not in first
     assert len(state["resumed_with"]) == 1 and "--role-thresholds" in state["resumed_with"][0]
     r1, r2 = state["steps"]
-    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg"]
+    assert r1["thresholds"] == [] and r2["thresholds"] == ["fast_dist", "fast_heading_deg", "dribble_fast_dist"]
     assert Path(load_agent(out / "A2.agent").behaviour.path) == out / "behaviour_a2.toml"
+
+
+# -- a progression begun after A1 (--from AGENT --steps A3,...) ----------------------------------
+
+TINY = ["--budget", "2", "--popsize", "2", "--avg", "1", "--cap", "4", "--reeval", "1", "--workers", "1", "-q"]
+
+
+def _reads(agent) -> list[Path]:
+    """The files an agent reads but its USE skill files (which come from the library by name)."""
+    return [Path(n.params_file) for n in agent.nodes.values() if n.params_file is not None] + [Path(agent.behaviour.path)]
+
+
+def test_a_frozen_copy_holds_every_value_and_refuses_a_clash(tmp_path):
+    from skilldsl.graph.decouple import frozen_copy
+    written = frozen_copy(A2_LIB, tmp_path / "A2.agent", comment="a copy")
+    copy, lib = load_agent(tmp_path / "A2.agent"), load_agent(A2_LIB)
+    assert written[-1] == tmp_path / "A2.agent" and copy.name == "A2" and not errors(copy)
+    assert copy.file.text.startswith("# a copy\nAGENT A2\n")
+    # the same nodes, values and behaviour, each read from a file in the copy's folder
+    assert set(copy.nodes) == set(lib.nodes) and set(copy.edges) == set(lib.edges)
+    assert {n: copy.nodes[n].values() for n in copy.nodes} == {n: lib.nodes[n].values() for n in lib.nodes}
+    assert all(f.parent == tmp_path for f in _reads(copy)) and sorted(written[:-1]) == sorted(set(_reads(copy)))
+    assert load_behaviour(copy.behaviour.path, list(copy.nodes))[0].values == \
+        load_behaviour(lib.behaviour.path, list(lib.nodes))[0].values
+    # a file it would carry under a name reserved for later: refused, nothing written
+    other = tmp_path / "other"
+    with pytest.raises(ValueError, match="walk_front_s.toml.*written later"):
+        frozen_copy(A2_LIB, other / "A2.agent", reserved={"walk_front_s.toml"})
+    assert not other.exists() or not list(other.iterdir())
+    with pytest.raises(ValueError, match="another folder"):
+        frozen_copy(tmp_path / "A2.agent", tmp_path / "B.agent")
+
+
+def test_a_progression_begins_at_a_later_step_from_an_agent_anywhere(tmp_path, capsys):
+    # an A2 outside the library, reading its own files there
+    from skilldsl.graph.decouple import frozen_copy
+    frozen_copy(A2_LIB, tmp_path / "mine" / "MyA2.agent")
+    src, out = tmp_path / "mine" / "MyA2.agent", tmp_path / "prog"
+    rc, text, err = run_cli(["--from", str(src), "--out", str(out), "--steps", "A3", *TINY], capsys)
+    assert rc == 0, err
+    assert "== step A3 (1 of 1)" in text and "A2.agent" in text
+    state = json.loads((out / prog.STATE).read_text())
+    assert state["given"] == {"step": "A2", "agent": "A2.agent", "from": str(src)}
+    assert [r["step"] for r in state["steps"]] == ["A3"] and state["steps"][0]["from"].endswith("A2.agent")
+    # A2.agent is the given agent, copied with its files; A3 starts from it as from a step's agent
+    given, mine = load_agent(out / "A2.agent"), load_agent(src)
+    assert given.name == "A2" and {n: v.values() for n, v in given.nodes.items()} == \
+        {n: v.values() for n, v in mine.nodes.items()}
+    start = load_agent(out / "A3_start.agent")
+    assert load_behaviour(start.behaviour.path, list(start.nodes))[0].skills["walk_back"] == "WalkBack_S"
+    # every agent in the folder reads only the folder (and the library's skills, by name)
+    for name in ("A2", "A3_start", "A3"):
+        a = load_agent(out / f"{name}.agent")
+        assert not errors(a) and all(f.parent == out for f in _reads(a)), name
+    # a resume without --steps continues with the steps after the given one; an earlier step is refused
+    rc, text, err = run_cli(["--from", str(src), "--out", str(out), "--resume", *TINY], capsys)
+    assert rc == 0 and "A3: done (" in text and "== step A4 (2 of 3)" in text, err
+    assert [r["step"] for r in json.loads((out / prog.STATE).read_text())["steps"]] == ["A3", "A4", "A5"]
+    rc, _, err = run_cli(["--from", str(src), "--out", str(out), "--steps", "A2,A3", "--resume", *TINY], capsys)
+    assert rc == 2 and "begins at step A3" in err and "copied as A2.agent" in err
+
+
+def test_a_later_first_step_checks_its_agent_before_anything_is_written(tmp_path, capsys):
+    # step A4 decouples WalkBack_F itself: an agent that has it is refused
+    a4 = Path(library_path("agents", "A4.agent"))
+    rc, _, err = run_cli(["--from", str(a4), "--out", str(tmp_path / "p"), "--steps", "A4,A5", *TINY], capsys)
+    assert rc == 2 and "already has WalkBack_F" in err and "such as A3" in err
+    # a file the agent reads named as one a later step writes: refused, the folder not made
+    from skilldsl.graph.decouple import frozen_copy
+    mine = tmp_path / "mine"
+    frozen_copy(A2_LIB, mine / "X.agent")
+    (mine / "walk_front_s.toml").rename(mine / "walk_back_f.toml")
+    (mine / "X.agent").write_text((mine / "X.agent").read_text().replace('"walk_front_s.toml"', '"walk_back_f.toml"'))
+    assert not errors(load_agent(mine / "X.agent"))
+    rc, _, err = run_cli(["--from", str(mine / "X.agent"), "--out", str(tmp_path / "q"), "--steps", "A3", *TINY], capsys)
+    assert rc == 2 and "walk_back_f.toml" in err and "written later" in err and "nothing was run" in err
+    assert not (tmp_path / "q").exists()
+    # without --from, a later first step still needs the step before in the folder
+    rc, _, err = run_cli(["--out", str(tmp_path / "r"), "--steps", "A3", "--quick"], capsys)
+    assert rc == 2 and "run that step first" in err and not (tmp_path / "r").exists()
