@@ -673,6 +673,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
             m = record["answer_minus_start_s"]
             print(f"{step.name}: the answer minus the starting values: {m['mean_s']:+.2f} ± {m['stderr_s']:.2f} s"
                   + (f", paired over the same {m['runs']} trials" if m["paired"] else
+                     " (one trial each: no spread to measure)" if (m.get("runs") or 0) <= 1 else
                      " (unpaired: a run begun before the two re-evaluations shared their trials)"))
         if kept == "seed":
             print(f"{step.name}: the starting values are kept: {why_seed} (the answer stays in "

@@ -415,6 +415,7 @@ def test_a_progression_begins_at_a_later_step_from_an_agent_anywhere(tmp_path, c
     rc, text, err = run_cli(["--from", str(src), "--out", str(out), "--steps", "A3", *TINY], capsys)
     assert rc == 0, err
     assert "== step A3 (1 of 1)" in text and "A2.agent" in text
+    assert "A3: the answer minus the starting values: " in text and "(one trial each: no spread to measure)" in text
     state = json.loads((out / prog.STATE).read_text())
     assert state["given"] == {"step": "A2", "agent": "A2.agent", "from": str(src)}
     assert [r["step"] for r in state["steps"]] == ["A3"] and state["steps"][0]["from"].endswith("A2.agent")
