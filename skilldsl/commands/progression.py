@@ -438,8 +438,8 @@ def cmd_progression(args) -> int:
     elif explicit and steps[0].name != "A1":
         given = NAMES[NAMES.index(steps[0].name) - 1]
     if given is not None:
-        if given not in NAMES[1:-1]:
-            return fail(f"{out / STATE}: 'given' names step {given!r}, not one of {', '.join(NAMES[1:-1])}; "
+        if given not in NAMES[:-1]:
+            return fail(f"{out / STATE}: 'given' names step {given!r}, not one of {', '.join(NAMES[:-1])}; "
                         "nothing was changed")
         after = NAMES[NAMES.index(given) + 1:]
         if args.steps is None:

@@ -455,3 +455,17 @@ def test_a_later_first_step_checks_its_agent_before_anything_is_written(tmp_path
     # without --from, a later first step still needs the step before in the folder
     rc, _, err = run_cli(["--out", str(tmp_path / "r"), "--steps", "A3", "--quick"], capsys)
     assert rc == 2 and "run that step first" in err and not (tmp_path / "r").exists()
+
+
+def test_a_progression_may_begin_at_A2_from_an_A1(tmp_path, capsys):
+    """The library's A1 (step A1 of the progression from A0sc) starts step A2 as the progression's
+    own A1.agent would: the same start, the dribble with the fast walk switched on."""
+    a1, out = Path(library_path("agents", "A1.agent")), tmp_path / "prog"
+    rc, text, err = run_cli(["--from", str(a1), "--out", str(out), "--steps", "A2", "--role-thresholds", *TINY], capsys)
+    assert rc == 0, err
+    assert json.loads((out / prog.STATE).read_text())["given"]["step"] == "A1"
+    assert "A2: the start switches on dribble_fast_dist = 2" in text
+    start, lib = load_agent(out / "A2_start.agent"), load_agent(a1)
+    assert {n: start.nodes[n].values() for n in lib.nodes} == {n: lib.nodes[n].values() for n in lib.nodes}
+    assert start.nodes["WalkFront_F"].values() == lib.nodes["WalkFront_S"].values()
+    assert load_behaviour(start.behaviour.path, list(start.nodes))[0].values["dribble_fast_dist"] == 2.0
