@@ -210,8 +210,9 @@ def _begun_with(run: Path) -> set[str] | None:
 
 def start_values(step: Step, thresholds, prev: Path) -> dict[str, float]:
     """The thresholds the step's start sets (Step.starts): those it optimises that are 0 in the
-    agent it starts from, that is, a use of its role switched off there, which a search starting
-    at the bottom of the range would seldom switch on."""
+    agent it starts from, that is, a use of its role switched off there. (0 is the bottom of the
+    range and any value above it switches that use on almost everywhere: a search starting there
+    compares only the two.)"""
     if not thresholds or not step.starts:
         return {}
     from ..tasks.score import _scoring
