@@ -411,6 +411,14 @@ def _print_runs(s: dict, unit: str, what: str) -> None:
               + "".join(f"  {num(r.get(k), f):>{len(num(0.0, f))}}{u}" for k, _, f, u in cols) + flag)
 
 
+def tied_note(s: dict) -> str:
+    """The line saying that some generations of a common-seeds run told the search nothing."""
+    t, g = int(s["tied_generations"]), int(s.get("generations") or 0)
+    return (f"{t} of {g} generation(s) tied: every candidate scored the same on the generation's common "
+            f"trials, so the search could rank nothing there (the values searched did not change those "
+            f"trials: a skill the agent did not play in them)")
+
+
 def _print_run(s, out, unit):
     print(f"seed  : {_fmt_stats(s['seed_fitness'], unit)}")
     for i, r in enumerate(s.get("selection") or [], 1):
@@ -423,6 +431,8 @@ def _print_run(s, out, unit):
               + (f" (paired over the same {d['runs']} runs)" if d.get("paired") else " (unpaired: the two saw different noise)"))
     _print_runs(s["final"], unit, "the answer's re-evaluation")
     print(f"verdict: {s['verdict']}")
+    if s.get("tied_generations"):
+        print(tied_note(s))
     if s.get("better_than_seed") is False:
         print(f"best_params.toml/.txt hold the answer anyway, marked NOT BETTER THAN THE SEED: keep the seed")
     if s["failed_evaluations"]:

@@ -660,6 +660,8 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                   "kept": kept, "answer": s.get("answer"), "time_to_score": final if kept == "answer" else seed_t,
                   "answer_time_to_score": final, "seed_time_to_score": seed_t,
                   "verdict": s["verdict"], "better_than_seed": s.get("better_than_seed")}
+        if "tied_generations" in s:
+            record["tied_generations"] = s["tied_generations"]
         d = s.get("answer_minus_seed")
         if d:      # fitness is minus the time: the answer's time minus the starting values'
             record["answer_minus_start_s"] = {"mean_s": round(-float(d["mean"]), 3),
@@ -676,6 +678,9 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
                   + (f", paired over the same {m['runs']} trials" if m["paired"] else
                      " (one trial each: no spread to measure)" if (m.get("runs") or 0) <= 1 else
                      " (unpaired: a run begun before the two re-evaluations shared their trials)"))
+        if s.get("tied_generations"):
+            from .optimize import tied_note
+            print(f"{step.name}: {tied_note(s)}")
         if kept == "seed":
             print(f"{step.name}: the starting values are kept: {why_seed} (the answer stays in "
                   f"{_display(run)}/best_params.toml)")

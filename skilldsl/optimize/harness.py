@@ -427,6 +427,19 @@ def stats(results: list, penalty: float | None = None, heading_limit_deg: float 
 FINAL_KEY = 2      # the seeds of both re-evaluations: (2, run)
 
 
+def tied_generations(told) -> int:
+    """How many generations' candidates all scored the same (to rounding). With common seeds that
+    means the values searched changed nothing on that generation's trials (a skill the agent did
+    not play there): the algorithm was told nothing it could rank, and moved at random."""
+    n = 0
+    for fs in told:
+        if len(fs) > 1:
+            lo, hi = min(fs), max(fs)
+            if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):
+                n += 1
+    return n
+
+
 def answer_minus_seed(final: dict, seed: dict) -> dict:
     """The answer's re-evaluation minus the seed's (fitness units; positive: the answer is
     better): the mean and its standard error, paired run by run where the two saw the same noise
@@ -1198,6 +1211,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                                     for i, r in enumerate(state["selection"])]
     if common_seeds:
         summary["common_seeds"] = True
+        summary["tied_generations"] = tied_generations(state["told"])
     if final and seed_eval:
         summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
         summary["answer_minus_seed"] = answer_minus_seed(final, seed_eval)

@@ -90,3 +90,18 @@ def test_the_command_takes_the_option_and_records_it(tmp_path, capsys):
     assert "--common-seeds" in (out / "command.txt").read_text()
     search = [r for r in _records(out) if r["phase"] == "search"]
     assert len(search) == 4 and len({r["seed"] for r in search}) == 2
+
+
+def test_generations_in_which_every_candidate_ties_are_counted(tmp_path, capsys):
+    """A parameter that changes nothing on the trials (a skill the agent does not play there):
+    on common trials every candidate of a generation scores the same, and the summary and the
+    printout say how many generations told the search nothing."""
+    flat = NoisyQuadratic(n=3, width=1e12)          # the parameters move the fitness by ~1e-20
+    res = optimize(flat, flat.space(), out=tmp_path / "flat", common_seeds=True, **KW)
+    assert res.summary["tied_generations"] == res.summary["generations"] == 4
+    live = NoisyQuadratic(n=3)
+    assert optimize(live, live.space(), out=tmp_path / "live", common_seeds=True, **KW).summary["tied_generations"] == 0
+    # without common seeds every candidate has its own noise: nothing to count, no key
+    assert "tied_generations" not in optimize(flat, flat.space(), out=tmp_path / "own", **KW).summary
+    from skilldsl.commands.optimize import tied_note
+    assert tied_note(res.summary).startswith("4 of 4 generation(s) tied: every candidate scored the same")
