@@ -215,8 +215,11 @@ def start_values(step: Step, thresholds, prev: Path) -> dict[str, float]:
     compares only the two.)"""
     if not thresholds or not step.starts:
         return {}
-    from ..tasks.score import _scoring
-    now = _scoring(str(prev), False)[2].spec.values
+    from ..behaviours import load_behaviour
+    from ..graph.load import load_agent
+    agent = load_agent(prev)          # only its thresholds: no world is built
+    spec, _ = load_behaviour(agent.behaviour.path if agent.behaviour else None, list(agent.nodes))
+    now = spec.values if spec is not None else {}
     return {k: float(v) for k, v in step.starts if k in thresholds and float(now.get(k, 0.0)) == 0.0}
 
 
@@ -271,11 +274,11 @@ def check_source(source: str, out: Path, first: Step | None = None) -> str | Non
         n = agent.nodes.get(node)
         if n is None or n.loaded is None or n.loaded.template is None:
             return f"--from {source}: agent {agent.name} has no skill {node} with a template (the progression optimises it)"
+    before = {s.node: NAMES[i - 1] for i, s in enumerate(STEPS) if s.decouple_from}   # the agent before the step that decouples it
     for node in sorted(made, key=["WalkFront_F", "WalkBack_F"].index):
         if node in agent.nodes:
             return (f"--from {source}: agent {agent.name} already has {node}; the progression decouples it "
-                    f"itself: start from an agent without it (such as "
-                    f"{'A0' if not later else NAMES[STEPS.index(next(s for s in STEPS if s.node == node)) - 1]})")
+                    f"itself: start from an agent without it (such as {before[node] if later else 'A0'})")
     if agent.behaviour is None or agent.behaviour.path is None:
         return f"--from {source}: agent {agent.name} has no BEHAVIOUR file (the progression adds roles to it)"
     lib = library_path()

@@ -555,61 +555,29 @@ def with_comment(text: str, comment: str | None) -> str:
     return nl.join(head + lines[i:]) + nl
 
 
-def behaviour_with_values(text: str, values, note: str = "") -> str:
-    """A behaviour file's text with each threshold of `values` (name -> number) set in its
-    [params] table: an active `name = ...` line has its value replaced (a comment after it gives
-    way to `note`), else the line is added after the table's last one (a missing [params] table
-    is added before [skills]). Everything else is kept as written."""
+def _set_in_table(text: str, table: str, entries, *, after_commented: bool, missing_first: bool) -> str:
+    """`text` (TOML) with each (key, line) of `entries` set in its [table]: an active `key = ...`
+    line is replaced by `line`; with `after_commented`, a commented-out one (`# key = ...`) is
+    kept and `line` follows it and its continuation lines; else `line` goes after the table's last
+    entry. A missing table is added before the first table (`missing_first`) or at the end."""
     nl = "\r\n" if "\r\n" in text else "\n"
     lines = text.splitlines()
-    hdr = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[\s*params\s*\]\s*(#.*)?$", ln)), None)
-    if hdr is None:
-        at = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[", ln)), len(lines))
-        lines[at:at] = ["[params]", ""]
-        hdr = at
-    tail = f"   # {note}" if note else ""
-    for name, value in dict(values).items():
-        if not _NAME.match(str(name)):
-            raise ValueError(f"threshold {name!r}: not a name")
-        v = float(value)
-        if not math.isfinite(v):
-            raise ValueError(f"threshold {name} = {value!r}: not a finite number")
-        end = next((j for j in range(hdr + 1, len(lines)) if re.match(r"\s*\[", lines[j])), len(lines))
-        line = f"{name} = {v!r}{tail}"
-        active = re.compile(rf"\s*{re.escape(name)}\s*=")
-        i = next((j for j in range(hdr + 1, end) if active.match(lines[j])), None)
-        if i is not None:
-            lines[i] = line
-            continue
-        i = max((j + 1 for j in range(hdr + 1, end) if re.match(r"\s*[A-Za-z_]", lines[j])), default=hdr + 1)
-        lines.insert(i, line)
-    return nl.join(lines) + nl
-
-
-def behaviour_with_roles(text: str, roles, note: str = "") -> str:
-    """A behaviour file's text with its [skills] table giving each role of `roles` (role ->
-    skill name) that skill: an active `role = ...` line has its value replaced; a commented-out
-    one (`# role = ...`) is kept and the active line follows it; else the line is added at the
-    table's end (a missing [skills] table is appended). Everything else is kept as written."""
-    nl = "\r\n" if "\r\n" in text else "\n"
-    lines = text.splitlines()
-    hdr = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[\s*skills\s*\]\s*(#.*)?$", ln)), None)
-    if hdr is None:
-        lines += ["", "[skills]"]
+    hdr = next((i for i, ln in enumerate(lines) if re.match(rf"\s*\[\s*{table}\s*\]\s*(#.*)?$", ln)), None)
+    if hdr is None and missing_first:
+        hdr = next((i for i, ln in enumerate(lines) if re.match(r"\s*\[", ln)), len(lines))
+        lines[hdr:hdr] = [f"[{table}]", ""]
+    elif hdr is None:
+        lines += ["", f"[{table}]"]
         hdr = len(lines) - 1
-    tail = f"   # {note}" if note else ""
-    for role, skill in dict(roles).items():
-        if not _NAME.match(str(role)) or not _NAME.match(str(skill)):
-            raise ValueError(f"role {role!r} = {skill!r}: a role and its skill are names")
+    for key, line in entries:
         end = next((j for j in range(hdr + 1, len(lines)) if re.match(r"\s*\[", lines[j])), len(lines))
-        line = f'{role} = "{skill}"{tail}'
-        active = re.compile(rf"\s*{re.escape(role)}\s*=")
-        commented = re.compile(rf"\s*#\s*{re.escape(role)}\s*=")
+        active = re.compile(rf"\s*{re.escape(key)}\s*=")
         i = next((j for j in range(hdr + 1, end) if active.match(lines[j])), None)
         if i is not None:
             lines[i] = line
             continue
-        i = next((j for j in range(hdr + 1, end) if commented.match(lines[j])), None)
+        commented = re.compile(rf"\s*#\s*{re.escape(key)}\s*=")
+        i = next((j for j in range(hdr + 1, end) if commented.match(lines[j])), None) if after_commented else None
         if i is not None:
             i += 1
             while i < end and re.match(r"\s*#\s+#", lines[i]):     # the comment's continuation lines
@@ -618,6 +586,37 @@ def behaviour_with_roles(text: str, roles, note: str = "") -> str:
             i = max((j + 1 for j in range(hdr + 1, end) if re.match(r"\s*[A-Za-z_]", lines[j])), default=hdr + 1)
         lines.insert(i, line)
     return nl.join(lines) + nl
+
+
+def behaviour_with_values(text: str, values, note: str = "") -> str:
+    """A behaviour file's text with each threshold of `values` (name -> number) set in its
+    [params] table: an active `name = ...` line has its value replaced (a comment after it gives
+    way to `note`), else the line is added after the table's last one (a missing [params] table
+    is added before [skills]). Everything else is kept as written."""
+    tail = f"   # {note}" if note else ""
+    entries = []
+    for name, value in dict(values).items():
+        if not _NAME.match(str(name)):
+            raise ValueError(f"threshold {name!r}: not a name")
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"threshold {name} = {value!r}: not a finite number")
+        entries.append((name, f"{name} = {v!r}{tail}"))
+    return _set_in_table(text, "params", entries, after_commented=False, missing_first=True)
+
+
+def behaviour_with_roles(text: str, roles, note: str = "") -> str:
+    """A behaviour file's text with its [skills] table giving each role of `roles` (role ->
+    skill name) that skill: an active `role = ...` line has its value replaced; a commented-out
+    one (`# role = ...`) is kept and the active line follows it; else the line is added at the
+    table's end (a missing [skills] table is appended). Everything else is kept as written."""
+    tail = f"   # {note}" if note else ""
+    entries = []
+    for role, skill in dict(roles).items():
+        if not _NAME.match(str(role)) or not _NAME.match(str(skill)):
+            raise ValueError(f"role {role!r} = {skill!r}: a role and its skill are names")
+        entries.append((role, f'{role} = "{skill}"{tail}'))
+    return _set_in_table(text, "skills", entries, after_commented=True, missing_first=False)
 
 
 def derive_agent(agent_path: str | Path, out_agent: str | Path, *, decouple: tuple[str, str] | None = None,
