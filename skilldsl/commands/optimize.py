@@ -68,6 +68,10 @@ def register(sub):
                    help="before the final re-evaluation, re-evaluate the algorithm's answer, the search's K best "
                         "candidates and the seed on the same --reeval seeds and keep the best that falls in at "
                         "most 1 of 10 (default 0: the algorithm's answer, as the paper)")
+    p.add_argument("--finalist-margin", type=positive(allow_zero=True), default=0.0, metavar="Z",
+                   help="with --finalists: keep the algorithm's answer unless a finalist beats it by more than Z "
+                        "standard errors of the paired difference on the selection trials (default 0: the best "
+                        "mean)")
     p.add_argument("--common-seeds", action="store_true",
                    help="every candidate of a generation runs the same --avg trials (common random numbers; each "
                         "generation new ones), so the search ranks them on the same noise")
@@ -244,6 +248,8 @@ def _command_line(args) -> str:
         parts += ["--sigma0", repr(args.sigma0)]
     if getattr(args, "finalists", 0):
         parts += ["--finalists", str(args.finalists)]
+    if getattr(args, "finalist_margin", 0.0):
+        parts += ["--finalist-margin", repr(args.finalist_margin)]
     if getattr(args, "common_seeds", False):
         parts += ["--common-seeds"]
     if getattr(args, "reeval", REEVAL_RUNS) != REEVAL_RUNS:
@@ -309,7 +315,7 @@ def cmd_optimize(args) -> int:
             res = optimize(task, space, algo=args.algo, budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, executor=handle, out=args.out, resume=args.resume, sigma0=args.sigma0,
                            eval_timeout=args.eval_timeout, finalists=args.finalists, reeval_runs=args.reeval,
-                           common_seeds=args.common_seeds,
+                           common_seeds=args.common_seeds, finalist_margin=args.finalist_margin,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
         return fail(str(e))

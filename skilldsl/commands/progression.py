@@ -51,8 +51,8 @@ STATE = "progression.json"
 DEFAULTS = {"budget": 450, "popsize": 10, "avg": 3, "cap": 300.0, "reeval": 10}
 QUICK = {"budget": 8, "popsize": 4, "avg": 1, "cap": 60.0, "reeval": 3}
 SETTINGS = ("from", "budget", "popsize", "avg", "seed", "cap_s", "reeval_runs", "sigma0", "finalists",
-            "common_seeds")   # what --resume must find unchanged
-SETTING_DEFAULTS = {"sigma0": 1.0, "finalists": 0, "common_seeds": False}   # a record written before the setting existed ran with this
+            "common_seeds", "finalist_margin")   # what --resume must find unchanged
+SETTING_DEFAULTS = {"sigma0": 1.0, "finalists": 0, "common_seeds": False, "finalist_margin": 0.0}   # a record written before the setting existed ran with this
 
 
 @dataclass(frozen=True)
@@ -123,6 +123,10 @@ def register(sub):
                    help="per step, re-evaluate CMA-ES's answer, the search's K best candidates and the starting "
                         "values on the same --reeval trials and keep the best that falls at most 1 in 10 "
                         "(default 0: CMA-ES's answer)")
+    p.add_argument("--finalist-margin", type=positive(allow_zero=True), default=0.0, metavar="Z",
+                   help="with --finalists: keep CMA-ES's answer unless a finalist beats it by more than Z "
+                        "standard errors of the paired difference on the selection trials (default 0: the best "
+                        "mean)")
     p.add_argument("--common-seeds", action="store_true",
                    help="in each step's search, every candidate of a generation runs the same --avg trials "
                         "(common random numbers): a skill the agent seldom plays is then compared on the trials "
@@ -397,6 +401,8 @@ def command_line(args, steps) -> str:
         parts += ["--sigma0", f"{args.sigma0:g}"]
     if args.finalists:
         parts += ["--finalists", str(args.finalists)]
+    if args.finalist_margin:
+        parts += ["--finalist-margin", f"{args.finalist_margin:g}"]
     if args.common_seeds:
         parts += ["--common-seeds"]
     if getattr(args, "role_thresholds", False):
@@ -463,9 +469,12 @@ def cmd_progression(args) -> int:
     why = check_source(args.source, out, first=None if given is None else STEPS[NAMES.index(given) + 1])
     if why:
         return fail(why)
+    if args.finalist_margin and not args.finalists:
+        return fail("--finalist-margin needs --finalists K (K >= 1): the finalists it weighs against CMA-ES's answer")
     settings = {"from": args.source, "budget": args.budget, "popsize": args.popsize, "avg": args.avg,
                 "seed": args.seed, "cap_s": float(args.cap), "reeval_runs": args.reeval, "sigma0": float(args.sigma0),
-                "finalists": args.finalists, "common_seeds": args.common_seeds}
+                "finalists": args.finalists, "common_seeds": args.common_seeds,
+                "finalist_margin": float(args.finalist_margin)}
     command = command_line(args, steps)
     resume_hint = f"{command} --resume"
     found = sorted(f.name for f in out.iterdir()) if out.exists() else []
@@ -610,7 +619,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         try:
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, sigma0=float(args.sigma0), finalists=args.finalists, executor=handle, out=run,
-                           common_seeds=args.common_seeds,
+                           common_seeds=args.common_seeds, finalist_margin=float(args.finalist_margin),
                            resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),

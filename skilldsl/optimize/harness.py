@@ -34,7 +34,9 @@
   averaged fitness) and the seed are each re-evaluated on the same `reeval_runs` seeds (key
   (6, run)); the best that falls (and veers) in at most 1 of 10 runs is the answer, and only then
   re-evaluated on the final seeds, so its reported figure is not the selection's lucky draw. If
-  the seed wins, the answer is the seed and the run says so.
+  the seed wins, the answer is the seed and the run says so. `finalist_margin=Z` keeps the
+  algorithm's answer unless another finalist beats it by more than Z standard errors of the
+  paired difference (summary.json's selection gives each one's `minus_answer`, in fitness).
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ from .checkpoint import CHECKPOINT, FORMAT, LEGACY_CHECKPOINT
 from .executors import ExecutorHandle, make_executor
 
 REEVAL_RUNS = 10
-OPTIONAL_CONFIG = {"finalists": 0, "common_seeds": False}   # settings a run's config holds only when not the default
+OPTIONAL_CONFIG = {"finalists": 0, "common_seeds": False, "finalist_margin": 0.0}   # settings a run's config holds only when not the default
 EVAL_TIMEOUT = 60.0        # wall seconds one simulation may take (a walk takes about 0.25 s)
 
 
@@ -909,9 +911,38 @@ def _ok(s: dict, runs: int) -> bool:
     return (s.get("falls") or 0) <= allowed and (s.get("veers") or 0) <= allowed
 
 
-def choose(selection: list[dict]) -> int:
+def paired_difference(a: dict, b: dict) -> dict | None:
+    """a's mean fitness minus b's over the runs both have (the same selection seeds, run by run),
+    with its standard error; None where either lacks its per-run fitnesses or fewer than 2 pair."""
+    fa, fb = a.get("run_fitness"), b.get("run_fitness")
+    if not fa or not fb or len(fa) != len(fb):
+        return None
+    d = [x - y for x, y in zip(fa, fb) if x is not None and y is not None]
+    if len(d) < 2:
+        return None
+    m = sum(d) / len(d)
+    se = math.sqrt(sum((v - m) ** 2 for v in d) / (len(d) - 1) / len(d))
+    return {"mean": m, "stderr": se, "runs": len(d)}
+
+
+def choose(selection: list[dict], margin: float = 0.0) -> int:
     """The finalist to keep: the best mean among those that fall and veer in at most 1 of 10 runs;
-    when none does, the one with the fewest such runs (then the best mean)."""
+    when none does, the one with the fewest such runs (then the best mean).
+
+    With `margin` > 0 the algorithm's own answer (finalist 0) is kept unless one that passes beats
+    it by more than `margin` standard errors of the paired difference on the selection runs: with
+    finalists this close, the best of several means on a few hundred noisy runs is mostly the
+    noise's pick. Among those that beat it so, the best mean; an answer that falls or veers too
+    often is not kept this way (the rule without the margin decides)."""
+    if margin > 0 and selection and selection[0]["ok"]:
+        ref = selection[0]
+        better = []
+        for i, s in enumerate(selection[1:], start=1):
+            d = paired_difference(s, ref)
+            if s["ok"] and d is not None and d["mean"] > margin * d["stderr"]:
+                better.append(i)
+        return max(better, key=lambda i: (selection[i]["mean"], -i)) if better else 0
+
     def key(i):
         s = selection[i]
         bad = (s.get("falls") or 0) + (s.get("veers") or 0)
@@ -925,8 +956,8 @@ class FinalPhase:
 
     name = "final"
 
-    def __init__(self, answer_label: str = "the algorithm's answer"):
-        self.answer_label = answer_label
+    def __init__(self, answer_label: str = "the algorithm's answer", margin: float = 0.0):
+        self.answer_label, self.margin = answer_label, float(margin)
 
     def select(self, run: _Run, answer: dict) -> dict:
         """Re-evaluate every finalist on the same selection seeds (key 6); the chosen one's values."""
@@ -944,10 +975,17 @@ class FinalPhase:
             s.pop("per_run_gait", None)
             sel.append({"label": f["label"], **s, "ok": _ok(s, s["runs"]), "seed": bool(f.get("seed"))})
             run.checkpoint()
-        i = choose(sel)
+        i = choose(sel, self.margin)
         st["chosen"] = i
         run.rep.message(f"selected finalist {i + 1} of {len(pool)}: {pool[i]['label']} "
                         f"({_fmt(sel[i])} on the selection seeds)")
+        if self.margin > 0 and i == 0:
+            best = choose(sel)
+            d = paired_difference(sel[best], sel[0]) if best != 0 else None
+            if d is not None and d["stderr"] > 0:
+                run.rep.message(f"  the best mean there, {pool[best]['label']}, beat it by {abs(d['mean']):.4g} "
+                                f"({d['stderr']:.2g}) paired, {d['mean'] / d['stderr']:.2g} standard errors: "
+                                f"not more than the finalist margin's {self.margin:g}")
         return pool[i]["values"]
 
     def run(self, run: _Run, algorithm) -> None:
@@ -1085,15 +1123,25 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
              write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT,
-             finalists: int = 0, common_seeds: bool = False) -> OptimizationResult:
+             finalists: int = 0, common_seeds: bool = False, finalist_margin: float = 0.0) -> OptimizationResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
     (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
     seconds one simulation may take before it is stopped and scored the task's penalty (0 or None:
     no limit). `finalists`: how many of the search's best candidates compete with the algorithm's
     answer and the seed in a selection before the final re-evaluation; `common_seeds`: every
-    candidate of a generation on the same trials (module docstring)."""
+    candidate of a generation on the same trials (module docstring); `finalist_margin`: the
+    algorithm's answer is kept unless a finalist beats it by more than this many paired standard
+    errors (0: the best mean; see `choose`)."""
     _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists)
+    try:
+        finalist_margin = float(finalist_margin)
+    except (TypeError, ValueError):
+        raise RunError(f"the finalist margin must be a number of standard errors >= 0, not {finalist_margin!r}") from None
+    if not math.isfinite(finalist_margin) or finalist_margin < 0:
+        raise RunError(f"the finalist margin must be a number of standard errors >= 0, not {finalist_margin}")
+    if finalist_margin > 0 and not int(finalists):
+        raise RunError("a finalist margin needs finalists to weigh against the answer (--finalists K, K >= 1)")
     budget, popsize, avg, seed, finalists = int(budget), int(popsize), int(avg), int(seed), int(finalists)
     per_gen = popsize * avg
     generations = budget // per_gen
@@ -1105,7 +1153,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                          "seed": seed, "generations": generations, "params": space.to_list(),
                          "reeval_runs": reeval_runs, "format": FORMAT, "sigma0": float(sigma0),
                          **({"finalists": finalists} if finalists else {}),
-                         **({"common_seeds": True} if common_seeds else {})})
+                         **({"common_seeds": True} if common_seeds else {}),
+                         **({"finalist_margin": finalist_margin} if finalist_margin else {})})
     rep = as_progress(progress)
     commit = git_commit()           # the code this process runs (a resumed run: the last part's)
     outdir = Path(out) if out is not None else None
@@ -1149,7 +1198,7 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
                                        f"{algo} on {task.name} (seed {seed}", common_seeds=common_seeds),
-              FinalPhase(answer_label=own_answer)]
+              FinalPhase(answer_label=own_answer, margin=finalist_margin)]
     interrupted = False
     broken = None
     try:
@@ -1206,9 +1255,13 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
         summary["replays"] = state["replays"]
     if finalists:
         summary["finalists"] = finalists
+        if finalist_margin:
+            summary["finalist_margin"] = finalist_margin
         if state.get("selection") is not None:
-            summary["selection"] = [{**_public(r), "chosen": i == state.get("chosen")}
-                                    for i, r in enumerate(state["selection"])]
+            sel = state["selection"]
+            summary["selection"] = [{**_public(r), "chosen": i == state.get("chosen"),
+                                     **({"minus_answer": paired_difference(r, sel[0])} if i and sel else {})}
+                                    for i, r in enumerate(sel)]
     if common_seeds:
         summary["common_seeds"] = True
         summary["tied_generations"] = tied_generations(state["told"])

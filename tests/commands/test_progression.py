@@ -89,6 +89,9 @@ def test_folders_options_and_step_order_are_checked_before_anything_runs(tmp_pat
     rc, _, err = run_cli(["--out", str(tmp_path / "r"), "--budget", "3", "--popsize", "4", "--avg", "1"], capsys)
     assert rc == 2 and "smaller than one generation" in err
     assert main(["progression", "--out", str(tmp_path / "r"), "--popsize", "1"]) == 2     # argparse: CMA-ES needs 2
+    rc, _, err = run_cli(["--out", str(tmp_path / "m"), "--quick", "--finalist-margin", "2"], capsys)
+    assert rc == 2 and "--finalist-margin needs --finalists" in err and not (tmp_path / "m").exists()
+    assert main(["progression", "--out", str(tmp_path / "m"), "--finalist-margin", "-1"]) == 2   # argparse: >= 0
 
 
 def test_a_progression_folder_is_resumed_only_with_its_own_options(tmp_path, capsys):
@@ -111,6 +114,12 @@ def test_a_progression_folder_is_resumed_only_with_its_own_options(tmp_path, cap
     # nor without common seeds: its searches gave each evaluation its own trial
     rc, _, err = run_cli(["--out", str(out), "--resume", "--quick", "--common-seeds"], capsys)
     assert rc == 2 and "common_seeds" in err and "same options" in err
+    # nor without a finalist margin: it chose the best mean
+    settings["finalists"] = 3
+    prog.write_state(out, {"command": "skilldsl progression --quick", "settings": settings, "steps": []})
+    rc, _, err = run_cli(["--out", str(out), "--resume", "--quick", "--finalists", "3", "--finalist-margin", "2"],
+                         capsys)
+    assert rc == 2 and "finalist_margin" in err and "same options" in err and "common_seeds" not in err
     (out / prog.STATE).write_text("[1, 2]")
     rc, _, err = run_cli(["--out", str(out), "--resume", "--quick"], capsys)
     assert rc == 2 and "not a progression record" in err

@@ -157,3 +157,67 @@ def test_the_cli_constants_are_the_harness_ones():
     from skilldsl.commands import optimize as cli
     from skilldsl.optimize import harness
     assert cli.REEVAL_RUNS == harness.REEVAL_RUNS and cli.EVAL_TIMEOUT == harness.EVAL_TIMEOUT
+
+
+def _sel(mean_offsets, ok=True, base=None):
+    """Selection rows on 40 common runs: row i's run r scores base[r] + offset_i + its own noise."""
+    rng = np.random.default_rng(3)
+    base = rng.normal(0.0, 10.0, 40) if base is None else base
+    rows = []
+    for off, noise in mean_offsets:
+        f = base + off + rng.normal(0.0, noise, 40)
+        rows.append({"mean": float(f.mean()), "falls": 0, "runs": 40, "ok": ok, "run_fitness": [float(x) for x in f]})
+    return rows
+
+
+def test_a_finalist_margin_keeps_the_answer_unless_a_finalist_is_better_by_that_many_standard_errors():
+    from skilldsl.optimize.harness import paired_difference
+    sel = _sel([(0.0, 0.5), (0.3, 4.0), (5.0, 0.5)])       # the answer; a noisy nudge; a clear gain
+    d1, d2 = paired_difference(sel[1], sel[0]), paired_difference(sel[2], sel[0])
+    assert d2["mean"] > 3 * d2["stderr"] and d1["runs"] == 40
+    assert choose(sel) == 2 and choose(sel, margin=2.0) == 2
+    close = _sel([(0.0, 0.5), (0.8, 4.0)])                 # better in the mean, within its noise
+    d = paired_difference(close[1], close[0])
+    assert close[1]["mean"] > close[0]["mean"] and 0 < d["mean"] < 2 * d["stderr"]
+    assert choose(close) == 1 and choose(close, margin=2.0) == 0
+    assert choose(close, margin=d["mean"] / d["stderr"] / 2) == 1   # a small enough margin lets it in
+    # an answer that falls too often is not protected by the margin; one that falls does not pass it
+    falls = _sel([(0.0, 0.5), (0.8, 4.0)])
+    falls[0]["ok"] = False
+    assert choose(falls, margin=2.0) == 1
+    sel[2]["ok"] = False
+    assert choose(sel, margin=2.0) == 0
+    # without per-run fitnesses (a selection of an older run) nothing can pass the margin
+    assert choose([{k: v for k, v in r.items() if k != "run_fitness"} for r in _sel([(0, 1), (9, 1)])], 2.0) == 0
+
+
+def test_optimize_with_a_finalist_margin_records_it_and_reports_each_finalist_against_the_answer(tmp_path):
+    t = NoisyQuadratic()
+    res = optimize(t, t.space(), out=tmp_path / "r", finalists=3, finalist_margin=1e6, **KW)
+    s = res.summary
+    assert s["finalist_margin"] == 1e6 and s["answer"] == "distribution mean"
+    assert s["selection"][0]["chosen"] and "minus_answer" not in s["selection"][0]
+    for r in s["selection"][1:]:
+        d = r["minus_answer"]
+        assert d["runs"] == 10 and d["stderr"] >= 0
+        assert d["mean"] == pytest.approx(r["mean"] - s["selection"][0]["mean"])
+    assert json.loads((tmp_path / "r" / CHECKPOINT).read_text())["config"]["finalist_margin"] == 1e6
+    with pytest.raises(RunError, match="different finalist_margin"):
+        optimize(t, t.space(), out=tmp_path / "r", resume=True, finalists=3, **KW)
+    # the search is the one without the margin, and a margin of 0 is the plain rule
+    plain = optimize(t, t.space(), finalists=3, **KW)
+    assert [r["best"] for r in plain.curve] == [r["best"] for r in res.curve]
+    assert plain.summary["selection"][1:] and "finalist_margin" not in plain.summary
+
+
+@pytest.mark.parametrize("bad, match", [(-1, ">= 0"), (float("nan"), ">= 0"), ("two", ">= 0")])
+def test_a_finalist_margin_must_be_a_number_of_standard_errors(bad, match):
+    t = NoisyQuadratic()
+    with pytest.raises(RunError, match=match):
+        optimize(t, t.space(), finalists=2, finalist_margin=bad, **KW)
+
+
+def test_a_finalist_margin_needs_finalists():
+    t = NoisyQuadratic()
+    with pytest.raises(RunError, match="needs finalists"):
+        optimize(t, t.space(), finalist_margin=2.0, **KW)
