@@ -304,7 +304,9 @@ def test_files_named_in_the_docs_exist():
     missing = []
     for d in DOCS:
         for s in steps(d):
-            for tok in re.findall(r"(?:library|examples|tests|benchmarks)/[\w./*-]+", s.text):
+            # a path that starts there (not docs/results/.../library/...: a folder of that name elsewhere)
+            for tok in re.findall(r"(?:^|(?<=[\s\"'`(=:]))(?:\./)?((?:library|examples|tests|benchmarks)/[\w./*-]+)",
+                                  s.text, re.M):
                 tok = tok.rstrip(".,)")
                 if not glob.glob(str(ROOT / tok)):
                     missing.append(f"{d.name}:{s.line}: {tok}")

@@ -162,14 +162,15 @@ def test_syntax_errors_on_several_lines_are_all_reported(write_agent):
 
 @pytest.mark.parametrize("name", ["A0", "A1", "A2", "A3", "A4", "A5"])
 def test_the_library_agents_only_warning_is_the_back_walks_ankle_jump(name):
-    """WalkBack_S starts with the left ankle near 74 deg (the seed that stops, and A3's own
-    values): from the last pose of a turn that is a jump of more than 60 deg, and the check says
-    so (docs/agents.md, 'The library agents'). So does the end of A4's and A5's WalkBack_F (its
-    optimised ankle ends 62.5 deg away). Nothing else is flagged, and nothing is an error."""
+    """WalkBack_S starts with the left ankle near 74 deg (the seed that stops, which A3-A5
+    run): from the last pose of a turn that is a jump of more than 60 deg, and the
+    check says so (docs/agents.md, 'The library agents'). So does the start of A4's and A5's
+    WalkBack_F after WalkBack_S (its optimised ankle starts 65.3 deg from WalkBack_S's last pose).
+    Nothing else is flagged, and nothing is an error."""
     from skilldsl.resources import library_path
     ds = lint_agent(library_path("agents", f"{name}.agent"))
     edges = sorted(d.message.split(":")[0] for d in ds)
-    back_fast = ["WalkBack_F -> WalkBack_S"] if name in ("A4", "A5") else []
+    back_fast = ["WalkBack_S -> WalkBack_F"] if name in ("A4", "A5") else []
     assert edges == ["Turn_L -> WalkBack_S", "Turn_R -> WalkBack_S", *back_fast]
     assert all(d.code == "G140" and not d.is_error and "joint llj5" in d.message for d in ds)
 
