@@ -442,17 +442,26 @@ def tied_generations(told) -> int:
     return n
 
 
+def paired_difference(a: dict, b: dict) -> dict | None:
+    """Re-evaluation a's fitness minus b's, run by run, where the two saw the same noise (the same
+    key, the same number of runs): the mean, its standard error and the runs that pair; None where
+    they did not, either lacks its per-run fitnesses, or fewer than 2 runs pair."""
+    fa, fb = a.get("run_fitness"), b.get("run_fitness")
+    if a.get("key") != b.get("key") or not fa or not fb or len(fa) != len(fb):
+        return None
+    d = np.array([x - y for x, y in zip(fa, fb) if x is not None and y is not None], dtype=float)
+    if len(d) < 2:
+        return None
+    return {"mean": float(np.mean(d)), "stderr": float(np.std(d, ddof=1) / math.sqrt(len(d))), "runs": len(d)}
+
+
 def answer_minus_seed(final: dict, seed: dict) -> dict:
     """The answer's re-evaluation minus the seed's (fitness units; positive: the answer is
     better): the mean and its standard error, paired run by run where the two saw the same noise
     (both on key 2, as every run since 2026-12-23 does), else from the two standard errors."""
-    a, b = final.get("run_fitness"), seed.get("run_fitness")
-    paired = (final.get("key") == seed.get("key") and a is not None and b is not None
-              and len(a) == len(b) and len(a) > 1)
-    d = np.array([x - y for x, y in zip(a, b) if x is not None and y is not None] if paired else [], dtype=float)
-    if len(d) > 1:
-        return {"mean": float(np.mean(d)), "stderr": float(np.std(d, ddof=1) / math.sqrt(len(d))),
-                "runs": len(d), "paired": True}
+    d = paired_difference(final, seed)
+    if d is not None:
+        return {**d, "paired": True}
     se = math.sqrt(float(final.get("stderr") or 0.0) ** 2 + float(seed.get("stderr") or 0.0) ** 2)
     return {"mean": float(final["mean"] - seed["mean"]), "stderr": se,
             "runs": int(final.get("runs") or 0), "paired": False}
@@ -909,20 +918,6 @@ class Finalists:
 def _ok(s: dict, runs: int) -> bool:
     allowed = _allowed(runs, 0.1)
     return (s.get("falls") or 0) <= allowed and (s.get("veers") or 0) <= allowed
-
-
-def paired_difference(a: dict, b: dict) -> dict | None:
-    """a's mean fitness minus b's over the runs both have (the same selection seeds, run by run),
-    with its standard error; None where either lacks its per-run fitnesses or fewer than 2 pair."""
-    fa, fb = a.get("run_fitness"), b.get("run_fitness")
-    if not fa or not fb or len(fa) != len(fb):
-        return None
-    d = [x - y for x, y in zip(fa, fb) if x is not None and y is not None]
-    if len(d) < 2:
-        return None
-    m = sum(d) / len(d)
-    se = math.sqrt(sum((v - m) ** 2 for v in d) / (len(d) - 1) / len(d))
-    return {"mean": m, "stderr": se, "runs": len(d)}
 
 
 def choose(selection: list[dict], margin: float = 0.0) -> int:
