@@ -74,7 +74,11 @@ def register(sub):
                         "mean)")
     p.add_argument("--common-seeds", action="store_true",
                    help="every candidate of a generation runs the same --avg trials (common random numbers; each "
-                        "generation new ones), so the search ranks them on the same noise")
+                        "generation new ones), so the search ranks them on the same noise; the seed runs on each "
+                        "generation's trials too, for a learning curve paired against it")
+    p.add_argument("--no-seed-reference", dest="seed_reference", action="store_false",
+                   help="with --common-seeds: do not run the seed on each generation's trials (saves 1 in "
+                        "--popsize simulations; curve.csv then has no columns against the seed)")
     p.add_argument("--reeval", type=whole(1), default=REEVAL_RUNS, metavar="N",
                    help=f"noisy runs re-evaluating the seed, each finalist and the answer (default {REEVAL_RUNS})")
     p.add_argument("--out", help="run folder (default runs/SKILL-TASK-ALGO-sSEED)")
@@ -252,6 +256,8 @@ def _command_line(args) -> str:
         parts += ["--finalist-margin", repr(args.finalist_margin)]
     if getattr(args, "common_seeds", False):
         parts += ["--common-seeds"]
+    if not getattr(args, "seed_reference", True):
+        parts += ["--no-seed-reference"]
     if getattr(args, "reeval", REEVAL_RUNS) != REEVAL_RUNS:
         parts += ["--reeval", str(args.reeval)]
     if args.eval_timeout != EVAL_TIMEOUT:
@@ -316,6 +322,7 @@ def cmd_optimize(args) -> int:
                            seed=args.seed, executor=handle, out=args.out, resume=args.resume, sigma0=args.sigma0,
                            eval_timeout=args.eval_timeout, finalists=args.finalists, reeval_runs=args.reeval,
                            common_seeds=args.common_seeds, finalist_margin=args.finalist_margin,
+                           seed_reference=None if args.seed_reference else False,
                            progress=default_progress(label, args.quiet), command=_command_line(args))
     except RunError as e:
         return fail(str(e))
@@ -425,6 +432,16 @@ def tied_note(s: dict) -> str:
             f"trials: a skill the agent did not play in them)")
 
 
+def trial_share_note(s: dict) -> str:
+    """The line saying how much of a run the common trials share between candidates."""
+    x = float(s["trial_share"])
+    what = ("the candidates' runs on one trial are nearly as different as on different trials: common seeds "
+            "cancel little of the noise here" if x < 0.2 else
+            "the trial decides most of a run: common seeds cancel most of the noise between candidates" if x > 0.5
+            else "common seeds cancel part of the noise between candidates")
+    return f"common trials: the trial's share of a run's variance {x:.2f} (0 to 1): {what}"
+
+
 def _print_run(s, out, unit):
     print(f"seed  : {_fmt_stats(s['seed_fitness'], unit)}")
     for i, r in enumerate(s.get("selection") or [], 1):
@@ -439,6 +456,8 @@ def _print_run(s, out, unit):
     print(f"verdict: {s['verdict']}")
     if s.get("tied_generations"):
         print(tied_note(s))
+    if s.get("trial_share") is not None:
+        print(trial_share_note(s))
     if s.get("better_than_seed") is False:
         print(f"best_params.toml/.txt hold the answer anyway, marked NOT BETTER THAN THE SEED: keep the seed")
     if s["failed_evaluations"]:

@@ -130,7 +130,10 @@ def register(sub):
     p.add_argument("--common-seeds", action="store_true",
                    help="in each step's search, every candidate of a generation runs the same --avg trials "
                         "(common random numbers): a skill the agent seldom plays is then compared on the trials "
-                        "where it matters")
+                        "where it matters; the seed of each step runs on each generation's trials too, for a "
+                        "learning curve paired against it")
+    p.add_argument("--no-seed-reference", dest="seed_reference", action="store_false",
+                   help="with --common-seeds: do not run each step's seed on its generations' trials")
     p.add_argument("--reeval", type=whole(1), default=None, metavar="N",
                    help=f"trials re-evaluating the seed and the answer of each step (default {DEFAULTS['reeval']}; "
                         f"--quick {QUICK['reeval']})")
@@ -405,6 +408,8 @@ def command_line(args, steps) -> str:
         parts += ["--finalist-margin", f"{args.finalist_margin:g}"]
     if args.common_seeds:
         parts += ["--common-seeds"]
+    if not args.seed_reference:
+        parts += ["--no-seed-reference"]
     if getattr(args, "role_thresholds", False):
         parts += ["--role-thresholds"]
     if len(steps) != len(STEPS):
@@ -620,7 +625,7 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
             res = optimize(task, task.space(), algo="cma", budget=args.budget, popsize=args.popsize, avg=args.avg,
                            seed=args.seed, sigma0=float(args.sigma0), finalists=args.finalists, executor=handle, out=run,
                            common_seeds=args.common_seeds, finalist_margin=float(args.finalist_margin),
-                           resume=(run / "checkpoint.json").exists(),
+                           seed_reference=None if args.seed_reference else False, resume=(run / "checkpoint.json").exists(),
                            reeval_runs=args.reeval, progress=default_progress(label, args.quiet),
                            command=resume_hint.removesuffix(" --resume"),
                            meta={"progression": {"step": step.name, "start_agent": _display(start)}})
@@ -693,6 +698,9 @@ def _run_steps(args, steps, out: Path, state: dict, settings: dict, handle, resu
         if s.get("tied_generations"):
             from .optimize import tied_note
             print(f"{step.name}: {tied_note(s)}")
+        if s.get("trial_share") is not None:
+            from .optimize import trial_share_note
+            print(f"{step.name}: {trial_share_note(s)}")
         if kept == "seed":
             print(f"{step.name}: the starting values are kept: {why_seed} (the answer stays in "
                   f"{_display(run)}/best_params.toml)")

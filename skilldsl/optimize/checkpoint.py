@@ -185,6 +185,10 @@ def load(path: Path) -> dict:
         raise bad("wall must be a finite number")
     if not _int(state.get("timed_out", 0)):
         raise bad("timed_out must be a whole number >= 0")
+    if not isinstance(state.get("seed_reference", False), bool):
+        raise bad("seed_reference must be true or false")
+    if not _int(state.get("reference_evals", 0)):
+        raise bad("reference_evals must be a whole number >= 0")
     return state
 
 

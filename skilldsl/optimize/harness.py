@@ -17,6 +17,13 @@
   same noise; each generation draws new trials. Where most of a trial does not depend on the
   candidate (a skill the agent seldom plays), the difference between two candidates then comes
   only from the trials where they differ. Re-evaluations are unchanged.
+  Where the trial decides much of a run, a generation's mean moves with its trials' draw;
+  `seed_reference` (the default with common seeds) also runs the seed on the generation's trials
+  (log phase "reference"; not told to the algorithm, not counted in the budget), and the curve
+  gives the generation's mean and best minus the seed there, paired trial by trial
+  (`mean_minus_seed`, `best_minus_seed`, each with its standard error): a learning curve the
+  trials' draw does not move. A run checkpointed before it existed resumes without it. Each
+  generation's `trial_share` says how much of a run the trial decides (`trial_share`).
 - A checkpoint after every generation, written atomically (temp file + os.replace). Ctrl-C
   writes one too, including the evaluations of the unfinished generation already done, so
   `resume=True` loses nothing and ends exactly where an uninterrupted run would. The checkpoint
@@ -442,6 +449,44 @@ def tied_generations(told) -> int:
     return n
 
 
+def _fitness_matrix(per: list, penalty: float) -> np.ndarray:
+    """candidates x runs of fitness (a failed or non-finite one: the penalty)."""
+    def fit(r):
+        f = r.get("fitness")
+        return float(f) if f is not None and math.isfinite(float(f)) else float(penalty)
+    return np.array([[fit(r) for r in p] for p in per], dtype=float)
+
+
+def trial_share(per: list, penalty: float) -> float | None:
+    """With common seeds, the share of a run's fitness variance that belongs to the trial, the
+    same for every candidate of the generation (an intraclass correlation: the variance of the
+    trials' means less what the candidates' spread puts there, over that plus the spread within a
+    trial). Near 1 the trial decides most of a run and common trials cancel it between candidates;
+    near 0 the candidates' runs on one trial are as different as on different trials (in time to
+    score a changed threshold changes the whole game), and common seeds buy nothing. None when it
+    cannot be told (fewer than 2 candidates or runs, or no variance at all)."""
+    f = _fitness_matrix(per, penalty)
+    if f.ndim != 2 or f.shape[0] < 2 or f.shape[1] < 2:
+        return None
+    within = float(np.mean(np.var(f, axis=0, ddof=1)))
+    trial = max(0.0, float(np.var(f.mean(axis=0), ddof=1)) - within / f.shape[0])
+    total = trial + within
+    return trial / total if total > 1e-12 else None
+
+
+def against_reference(per: list, ref: list, best: int, penalty: float) -> dict:
+    """A common-seeds generation against the seed on its own trials: the population's mean and
+    candidate `best` minus the seed, trial by trial (`per[c][r]`, `ref[r]`: the results), with the
+    standard errors of those paired differences. Fitness units: positive is better than the seed."""
+    f = _fitness_matrix(per, penalty)
+    s = _fitness_matrix([ref], penalty)[0]
+    out = {"seed_ref": float(np.mean(s))}
+    for key, d in (("mean_minus_seed", f.mean(axis=0) - s), ("best_minus_seed", f[best] - s)):
+        out[key] = float(np.mean(d))
+        out[f"{key}_stderr"] = float(np.std(d, ddof=1) / math.sqrt(len(d))) if len(d) > 1 else 0.0
+    return out
+
+
 def paired_difference(a: dict, b: dict) -> dict | None:
     """Re-evaluation a's fitness minus b's, run by run, where the two saw the same noise (the same
     key, the same number of runs): the mean, its standard error and the runs that pair; None where
@@ -820,9 +865,11 @@ class SearchPhase:
 
     name = "search"
 
-    def __init__(self, algo, popsize, avg, generations, budget, out_label, common_seeds: bool = False):
+    def __init__(self, algo, popsize, avg, generations, budget, out_label, common_seeds: bool = False,
+                 reference: bool = False):
         self.algo, self.popsize, self.avg, self.generations, self.budget = algo, popsize, avg, generations, budget
         self.out_label, self.common_seeds = out_label, common_seeds
+        self.reference = bool(reference and common_seeds)     # the seed on each generation's common trials
 
     def seed(self, master: int, g: int, c: int, r: int) -> int:
         """Run r of candidate c in generation g: its own trial, or with common_seeds the
@@ -833,9 +880,14 @@ class SearchPhase:
         st, space, rep, popsize, avg = run.state, run.space, run.rep, self.popsize, self.avg
         if st["gen"] >= self.generations:
             return
-        rep.phase("search", self.budget, f"search ({self.algo}, {self.generations} generations)")
-        if st["evals"]:
-            rep.advance([None] * st["evals"])
+        ref = self.reference
+        extra = self.generations * avg if ref else 0
+        rep.phase("search", self.budget + extra, f"search ({self.algo}, {self.generations} generations"
+                  + (", the seed on each one's trials" if ref else "") + ")")
+        done_before = st["evals"] + st.get("reference_evals", 0)
+        if done_before:
+            rep.advance([None] * done_before)
+        seed_values = space.mapping(space.defaults)
         while st["gen"] < self.generations:
             interrupts.check()          # between generations: the checkpoint of the last one stands
             g = st["gen"]
@@ -844,20 +896,26 @@ class SearchPhase:
                 raise RunError(f"algorithm {self.algo} asked {len(xs)} candidates, expected {popsize}")
             values = [space.mapping(space.clip(space.from_unit(x))) for x in xs]
             jobs = [(values[c], self.seed(run.seed, g, c, r)) for c in range(popsize) for r in range(avg)]
+            n = len(jobs)
+            if ref:         # after the candidates, so a partial generation's indices stay theirs
+                jobs += [(seed_values, self.seed(run.seed, g, 0, r)) for r in range(avg)]
             try:
                 res = run.dispatch(jobs, st["partial"].get("search"), on_result=rep.advance)
             except _Partial as p:
                 st["partial"] = {"search": p.done}
                 raise
             run.warn_failures(res, f"generation {g + 1}")
+            res, res_ref = res[:n], res[n:]
             per = [res[c * avg:(c + 1) * avg] for c in range(popsize)]
             cand = [stats(p, run.penalty) for p in per]
             fs = np.array([c["mean"] for c in cand])
             algorithm.tell(xs, fs)
             run.finalists.offer(g, xs, fs)
-            st["evals"] += len(jobs)
+            st["evals"] += n
             run.log.write([EvaluationLog.record("search", values[c], jobs[c * avg + r][1], per[c][r], gen=g, cand=c, run=r)
-                           for c in range(popsize) for r in range(avg)])
+                           for c in range(popsize) for r in range(avg)]
+                          + [EvaluationLog.record("reference", seed_values, jobs[n + r][1], res_ref[r], gen=g, run=r)
+                             for r in range(len(res_ref))])
             ib = int(np.argmax(fs))
             s_all = stats([r for p in per for r in p], run.penalty)
             row = {"generation": g + 1, "evaluations": st["evals"],
@@ -868,6 +926,12 @@ class SearchPhase:
                    "fall_rate": (s_all["falls"] / s_all["runs"]) if "falls" in s_all else None,
                    "pitch_mean_deg": s_all.get("pitch_mean_deg"), "flight_fraction": s_all.get("flight_fraction"),
                    "failed": s_all["failed"], "wall_seconds": time.perf_counter() - run.t_start}
+            if self.common_seeds:
+                row["trial_share"] = trial_share(per, run.penalty)
+            if ref:
+                st["reference_evals"] = st.get("reference_evals", 0) + len(res_ref)
+                row.update(against_reference(per, res_ref, ib, run.penalty),
+                           reference_evaluations=st["reference_evals"])
             st["curve"].append(row)
             st["told"].append([float(f) for f in fs])
             st["asked"].append(ckpt.digest(xs))
@@ -1118,7 +1182,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
              out: str | Path | None = None, resume: bool = False, reeval_runs: int = REEVAL_RUNS,
              progress=None, command: str | None = None, meta: dict | None = None,
              write_params=None, sigma0: float = 1.0, eval_timeout: float | None = EVAL_TIMEOUT,
-             finalists: int = 0, common_seeds: bool = False, finalist_margin: float = 0.0) -> OptimizationResult:
+             finalists: int = 0, common_seeds: bool = False, finalist_margin: float = 0.0,
+             seed_reference: bool | None = None) -> OptimizationResult:
     """Optimise `space` for `task`. See the module docstring. Raises RunError for a bad set-up
     and Interrupted (after checkpointing) on Ctrl-C. `progress`: None, a progress object
     (progress.py) or a callable taking event dicts (see CallbackProgress). `eval_timeout`: wall
@@ -1127,7 +1192,9 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     answer and the seed in a selection before the final re-evaluation; `common_seeds`: every
     candidate of a generation on the same trials (module docstring); `finalist_margin`: the
     algorithm's answer is kept unless a finalist beats it by more than this many paired standard
-    errors (0: the best mean; see `choose`)."""
+    errors (0: the best mean; see `choose`); `seed_reference`: with common seeds, the seed also runs
+    on each generation's trials, for the curve's paired columns (None: whenever `common_seeds`; a
+    resumed run keeps what it began with)."""
     _check_options(algo, budget, popsize, avg, seed, sigma0, reeval_runs, eval_timeout, finalists)
     try:
         finalist_margin = float(finalist_margin)
@@ -1159,7 +1226,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     if fresh:
         state = {"format": FORMAT, "config": config, "gen": 0, "evals": 0, "curve": [], "told": [], "asked": [],
                  "seed_eval": None, "final": None, "partial": {}, "wall": 0.0, "failed": 0, "timed_out": 0,
-                 "log_bytes": 0, "log_sha256": hashlib.sha256().hexdigest(), "phase": "seed"}
+                 "log_bytes": 0, "log_sha256": hashlib.sha256().hexdigest(), "phase": "seed",
+                 "seed_reference": bool(common_seeds and (seed_reference is None or seed_reference))}
     pool = Finalists(finalists)
     if outdir is None:
         log = EvaluationLog(None)
@@ -1192,7 +1260,8 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
                hlimit=heading_limit(task), finalists=pool)
     own_answer = "distribution mean" if algo in ("cma", "cem") else "best candidate"
     phases = [SeedPhase(), SearchPhase(algo, popsize, avg, generations, budget,
-                                       f"{algo} on {task.name} (seed {seed}", common_seeds=common_seeds),
+                                       f"{algo} on {task.name} (seed {seed}", common_seeds=common_seeds,
+                                       reference=bool(state.get("seed_reference"))),
               FinalPhase(answer_label=own_answer, margin=finalist_margin)]
     interrupted = False
     broken = None
@@ -1260,6 +1329,12 @@ def optimize(task, space: ParamSpace, *, algo: str = "cma", budget: int = 1500, 
     if common_seeds:
         summary["common_seeds"] = True
         summary["tied_generations"] = tied_generations(state["told"])
+        summary["seed_reference"] = bool(state.get("seed_reference"))
+        shares = [r["trial_share"] for r in state["curve"] if r.get("trial_share") is not None]
+        if shares:
+            summary["trial_share"] = float(np.mean(shares))
+        if state.get("reference_evals"):
+            summary["reference_evaluations"] = int(state["reference_evals"])
     if final and seed_eval:
         summary["better_than_seed"] = bool(final["mean"] > seed_eval["mean"]) and not seed_won
         summary["answer_minus_seed"] = answer_minus_seed(final, seed_eval)

@@ -11,6 +11,14 @@ from pathlib import Path
 
 CURVE_FIELDS = ["generation", "evaluations", "best", "best_stderr", "mean", "mean_stderr", "best_so_far",
                 "fall_rate", "pitch_mean_deg", "flight_fraction", "failed", "wall_seconds"]
+# a common-seeds run with the seed on each generation's trials (harness.against_reference) adds these
+REFERENCE_FIELDS = ["seed_ref", "mean_minus_seed", "mean_minus_seed_stderr", "best_minus_seed",
+                    "best_minus_seed_stderr"]
+COMMON_FIELDS = ["trial_share"]        # any common-seeds run (harness.trial_share)
+
+
+def _referenced(curve) -> bool:
+    return any(r.get("mean_minus_seed") is not None for r in curve)
 
 
 def _atomic_text(path: Path, text: str):
@@ -51,11 +59,13 @@ def write_outputs(outdir: Path, result, space, write_params=None):
 
 def write_curve_csv(outdir: Path, curve):
     tmp = outdir / "curve.csv.tmp"
+    fields = (CURVE_FIELDS + (COMMON_FIELDS if any("trial_share" in r for r in curve) else [])
+              + (REFERENCE_FIELDS if _referenced(curve) else []))
     with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, CURVE_FIELDS, extrasaction="ignore")
+        w = csv.DictWriter(fh, fields, extrasaction="ignore")
         w.writeheader()
         for row in curve:
-            w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in CURVE_FIELDS})
+            w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in fields})
     os.replace(tmp, outdir / "curve.csv")
 
 
@@ -69,15 +79,16 @@ def plot_curve(curve, path, *, title="", unit="", final=None, seed_fitness=None)
 
 
 def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
-    """The learning curve (fitness above; falls, flight and torso pitch below), unsaved."""
+    """The learning curve (fitness above; with the seed on each generation's trials, the paired
+    differences to it; falls, flight and torso pitch below), unsaved."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     ev = [r["evaluations"] for r in curve]
-    fig, axes = plt.subplots(2 if any(r.get("fall_rate") is not None for r in curve) else 1, 1,
-                             figsize=(7, 6), sharex=True, squeeze=False,
-                             gridspec_kw={"height_ratios": [3, 1]} if any(r.get("fall_rate") is not None for r in curve) else None)
+    ratios = [3] + ([2] if _referenced(curve) else []) + ([1] if any(r.get("fall_rate") is not None for r in curve) else [])
+    fig, axes = plt.subplots(len(ratios), 1, figsize=(7, 6 + 2 * (len(ratios) == 3)), sharex=True, squeeze=False,
+                             gridspec_kw={"height_ratios": ratios} if len(ratios) > 1 else None)
     ax = axes[0][0]
     for key, label, color in (("best", "best of generation", "tab:blue"), ("mean", "population mean", "tab:orange")):
         y = [r[key] for r in curve]
@@ -93,9 +104,24 @@ def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    if len(axes) > 1:
+    if _referenced(curve):
+        # each generation's own trials: the same for its candidates and the seed, so the difference
+        # does not move with how hard the trials were, as the means above do
+        axr = axes[1][0]
+        rows = [r for r in curve if r.get("mean_minus_seed") is not None]
+        x = [r["evaluations"] for r in rows]
+        for key, label, color in (("best_minus_seed", "best of generation", "tab:blue"),
+                                  ("mean_minus_seed", "population mean", "tab:orange")):
+            axr.errorbar(x, [r[key] for r in rows], yerr=[r.get(f"{key}_stderr") or 0.0 for r in rows],
+                         label=label, color=color, capsize=2, lw=1.2, marker=".", ms=4)
+        axr.axhline(0.0, color="gray", ls="--", lw=1, label="the seed")
+        axr.set_ylabel(f"minus the seed ({unit})" if unit else "minus the seed", fontsize=8)
+        axr.set_title("against the seed on each generation's own trials (paired)", fontsize=8)
+        axr.grid(alpha=0.3)
+        axr.legend(fontsize=7, loc="best")
+    if any(r.get("fall_rate") is not None for r in curve):
         # one axis per unit: percentages on the left, the torso pitch (degrees) on a labelled twin
-        ax2 = axes[1][0]
+        ax2 = axes[-1][0]
         lines = ax2.plot(ev, [100 * (r.get("fall_rate") or 0) for r in curve], color="tab:red",
                          label="falls (% of runs)")
         if any(r.get("flight_fraction") is not None for r in curve):
@@ -110,8 +136,6 @@ def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
             ax3.tick_params(axis="y", colors="tab:brown")
         ax2.grid(alpha=0.3)
         ax2.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="best")
-        ax2.set_xlabel("simulations")
-    else:
-        ax.set_xlabel("simulations")
+    axes[-1][0].set_xlabel("simulations")
     fig.tight_layout()
     return fig

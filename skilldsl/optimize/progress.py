@@ -60,12 +60,15 @@ class RichProgress:
             return
         g = row["generation"]
         self.gen = g
-        self.progress.update(self.task, completed=row["evaluations"], what=f"gen {min(g + 1, self.generations)}/{self.generations}",
-                             extra=f"best {row['best']:.3f}  mean {row['mean']:.3f}")
+        self.progress.update(self.task, completed=row["evaluations"] + row.get("reference_evaluations", 0), what=f"gen {min(g + 1, self.generations)}/{self.generations}",
+                             extra=f"best {row['best']:.3f}  mean {row['mean']:.3f}"
+                                   + (f"  (- seed {row['mean_minus_seed']:+.3f})" if row.get("mean_minus_seed") is not None else ""))
         if not self.console.is_terminal and (g % self.every == 0 or g == self.generations):
             extra = ""
+            if row.get("mean_minus_seed") is not None:
+                extra = f"  mean - seed {row['mean_minus_seed']:+.3f} ± {row['mean_minus_seed_stderr']:.3f}"
             if row.get("fall_rate") is not None:
-                extra = f"  falls {100 * row['fall_rate']:.0f}%"
+                extra += f"  falls {100 * row['fall_rate']:.0f}%"
             self.console.print(f"gen {g}/{self.generations}  evals {row['evaluations']}/{self.budget}  "
                                f"best {row['best']:.3f}  mean {row['mean']:.3f} ± {row['mean_stderr']:.3f}{extra}")
 
