@@ -615,7 +615,7 @@ class CallbackProgress:
         self.fn({"event": "progress", "phase": self.phase_name, "done": self.done, "total": self.total})
 
     def generation(self, row):
-        self.done = row["evaluations"]
+        self.done = row["evaluations"] + row.get("reference_evaluations", 0)
         self.fn({"event": "generation", "phase": "search", **row})
 
     def message(self, text):

@@ -70,7 +70,8 @@ class RichProgress:
             if row.get("fall_rate") is not None:
                 extra += f"  falls {100 * row['fall_rate']:.0f}%"
             self.console.print(f"gen {g}/{self.generations}  evals {row['evaluations']}/{self.budget}  "
-                               f"best {row['best']:.3f}  mean {row['mean']:.3f} ± {row['mean_stderr']:.3f}{extra}")
+                               f"best {row['best']:.3f}  mean {row['mean']:.3f} ± {row['mean_stderr']:.3f}{extra}",
+                               soft_wrap=True)     # one line a generation, however wide (a log file)
 
     def message(self, text):
         self.console.print(text, markup=False, highlight=False)

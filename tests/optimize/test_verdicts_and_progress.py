@@ -107,6 +107,29 @@ def test_progress_callback_sees_every_phase_labelled():
     assert events[0]["event"] == "start" and events[-1]["event"] == "done"
 
 
+def test_the_search_bar_counts_the_seeds_runs_and_the_log_keeps_one_line_a_generation():
+    """With common seeds the search's bar holds the seed's runs on each generation's trials too,
+    reaches its total, and the line logged per generation (not a terminal) is one line however
+    long, with the mean against the seed."""
+    import io
+    from rich.console import Console
+    from skilldsl.optimize.progress import RichProgress
+    events = []
+    t = NoisyQuadratic()
+    optimize(t, t.space(), budget=24, popsize=4, avg=2, seed=0, workers=1, reeval_runs=3, common_seeds=True,
+             progress=events.append)
+    search = [e for e in events if e["event"] == "phase" and e["phase"] == "search"][0]
+    assert search["total"] == 24 + 3 * 2
+    done = [e["done"] for e in events if e["event"] == "progress" and e["phase"] == "search"]
+    assert done[-1] == 30
+    buf = io.StringIO()
+    bar = RichProgress("run", console=Console(file=buf, width=60))
+    optimize(t, t.space(), budget=24, popsize=4, avg=2, seed=0, workers=1, reeval_runs=3, common_seeds=True,
+             progress=bar)
+    lines = [ln for ln in buf.getvalue().splitlines() if ln.startswith("gen ") and " evals " in ln]
+    assert len(lines) == 3 and all("mean - seed" in ln and len(ln) > 60 for ln in lines)
+
+
 NO_GUARD = textwrap.dedent("""
     from skilldsl.optimize import RunError, optimize
     from skilldsl.tasks.quadratic import NoisyQuadratic
