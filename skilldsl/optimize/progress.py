@@ -41,7 +41,7 @@ class RichProgress:
             name, total=total, what=f"gen {gen}/{self.generations}" if search else label,
             unit="evals" if search else "runs", extra="best -  mean -" if search else "", rate="")
         if not self.console.is_terminal:
-            self.console.print(f"{name}: {label}", markup=False, highlight=False)
+            self.console.print(f"{name}: {label}", markup=False, highlight=False, soft_wrap=True)
 
     def advance(self, results):
         if self.progress is None or self.task is None:
@@ -74,7 +74,7 @@ class RichProgress:
                                soft_wrap=True)     # one line a generation, however wide (a log file)
 
     def message(self, text):
-        self.console.print(text, markup=False, highlight=False)
+        self.console.print(text, markup=False, highlight=False, soft_wrap=True)
 
     def close(self):
         if self.progress is not None:

@@ -109,8 +109,8 @@ def test_progress_callback_sees_every_phase_labelled():
 
 def test_the_search_bar_counts_the_seeds_runs_and_the_log_keeps_one_line_a_generation():
     """With common seeds the search's bar holds the seed's runs on each generation's trials too,
-    reaches its total, and the line logged per generation (not a terminal) is one line however
-    long, with the mean against the seed."""
+    reaches its total, and what is logged (not a terminal: a generation's line, a message) is one
+    line however long, the generation's with the mean against the seed."""
     import io
     from rich.console import Console
     from skilldsl.optimize.progress import RichProgress
@@ -125,9 +125,11 @@ def test_the_search_bar_counts_the_seeds_runs_and_the_log_keeps_one_line_a_gener
     buf = io.StringIO()
     bar = RichProgress("run", console=Console(file=buf, width=60))
     optimize(t, t.space(), budget=24, popsize=4, avg=2, seed=0, workers=1, reeval_runs=3, common_seeds=True,
-             progress=bar)
+             finalists=1, progress=bar)
     lines = [ln for ln in buf.getvalue().splitlines() if ln.startswith("gen ") and " evals " in ln]
     assert len(lines) == 3 and all("mean - seed" in ln and len(ln) > 60 for ln in lines)
+    chosen = [ln for ln in buf.getvalue().splitlines() if ln.startswith("selected finalist")]
+    assert len(chosen) == 1 and len(chosen[0]) > 60 and chosen[0].rstrip().endswith(")")   # a message, whole
 
 
 NO_GUARD = textwrap.dedent("""
