@@ -23,7 +23,7 @@
   gives the generation's mean and best minus the seed there, paired trial by trial
   (`mean_minus_seed`, `best_minus_seed`, each with its standard error): a learning curve the
   trials' draw does not move. A run checkpointed before it existed resumes without it. Each
-  generation's `trial_share` says how much of a run the trial decides (`trial_share`).
+  generation's `trial_share` says how much of a run the trial decides.
 - A checkpoint after every generation, written atomically (temp file + os.replace). Ctrl-C
   writes one too, including the evaluations of the unfinished generation already done, so
   `resume=True` loses nothing and ends exactly where an uninterrupted run would. The checkpoint

@@ -86,7 +86,8 @@ def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
     import matplotlib.pyplot as plt
 
     ev = [r["evaluations"] for r in curve]
-    ratios = [3] + ([2] if _referenced(curve) else []) + ([1] if any(r.get("fall_rate") is not None for r in curve) else [])
+    falls = any(r.get("fall_rate") is not None for r in curve)
+    ratios = [3] + ([2] if _referenced(curve) else []) + ([1] if falls else [])
     fig, axes = plt.subplots(len(ratios), 1, figsize=(7, 6 + 2 * (len(ratios) == 3)), sharex=True, squeeze=False,
                              gridspec_kw={"height_ratios": ratios} if len(ratios) > 1 else None)
     ax = axes[0][0]
@@ -119,7 +120,7 @@ def curve_figure(curve, *, title="", unit="", final=None, seed_fitness=None):
         axr.set_title("against the seed on each generation's own trials (paired)", fontsize=8)
         axr.grid(alpha=0.3)
         axr.legend(fontsize=7, loc="best")
-    if any(r.get("fall_rate") is not None for r in curve):
+    if falls:
         # one axis per unit: percentages on the left, the torso pitch (degrees) on a labelled twin
         ax2 = axes[-1][0]
         lines = ax2.plot(ev, [100 * (r.get("fall_rate") or 0) for r in curve], color="tab:red",

@@ -30,7 +30,7 @@ from pathlib import Path
 from skilldsl.files import atomic_write
 from skilldsl.optimize.checkpoint import load as load_checkpoint
 from skilldsl.optimize.executors import make_executor
-from skilldsl.optimize.harness import against_reference, derive_seed, dispatch, trial_share
+from skilldsl.optimize.harness import against_reference, derive_seed, dispatch, stats, trial_share
 from skilldsl.optimize.outputs import COMMON_FIELDS, CURVE_FIELDS, REFERENCE_FIELDS, plot_curve
 
 
@@ -106,7 +106,7 @@ def main(argv=None) -> int:
     for g in range(gens):
         cand = [[per[g][c][r] for r in range(avg)] for c in range(pop)]
         ref = res[g * avg:(g + 1) * avg]
-        means = [sum(x["fitness"] if x["fitness"] is not None else penalty for x in c) / avg for c in cand]
+        means = [stats(c, penalty)["mean"] for c in cand]
         best = max(range(pop), key=lambda c: means[c])
         row = dict(curve[g])
         row.update(against_reference(cand, ref, best, penalty), trial_share=trial_share(cand, penalty))
