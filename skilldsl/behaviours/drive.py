@@ -66,6 +66,8 @@ _TABLE = [
     _p("curve_deg", 0.0, 0.0, 45.0, "deg", "walking to a target with its bearing off by more than this (and no turn under way), walk a curve towards it (walk_curve_left/right; 0: never)"),
     _p("dribble_curve_deg", 0.0, 0.0, 45.0, "deg", "dribbling with the heading off the kick direction by more than this, walk a curve back to it (walk_curve_left/right; 0: never)"),
     _p("pos_curve_deg", 0.0, 0.0, 45.0, "deg", "walking to the kicking position with the heading off the kicking stance by more than this, walk a curve towards the stance's heading (walk_curve_left/right; 0: never)"),
+    _p("dribble_sidle_m", 0.0, 0.0, 0.2, "m", "dribbling with the ball more than this to the side of the robot's centre line, sidle towards it, before any curve or fast walk (walk_sidle_left/right; 0: never)"),
+    _p("pos_sidle_m", 0.0, 0.0, 0.3, "m", "walking to the kicking position with it more than this to the side, sidle towards it, before any curve (walk_sidle_left/right; 0: never)"),
     _p("close_ball_x", 0.05, -0.1, 0.2, "m", "too close for the kick but the ball still this far ahead of the centre: walk into it, not back (A0 falls leaving WalkBack_S)"),
     _p("lost_s", 4.0, 0.5, 30.0, "s", "ball not seen for longer than this: search (turn)"),
     _p("unseen_s", 1.0, 0.2, 10.0, "s", "the remembered ball should be in view but was not seen for this long: stale, search"),
@@ -85,9 +87,11 @@ ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold
            "threshold_3": "lateral_m"}
 
 ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left",
-         "walk_curve_right", "turn_left", "turn_right", "side_left", "side_right", "kick_left", "kick_right")
-OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left", "walk_curve_right")
-FORWARD_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right")
+         "walk_curve_right", "walk_sidle_left", "walk_sidle_right", "turn_left", "turn_right", "side_left", "side_right", "kick_left", "kick_right")
+OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left", "walk_curve_right",
+                  "walk_sidle_left", "walk_sidle_right")
+FORWARD_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right", "walk_sidle_left",
+                 "walk_sidle_right")
 WALK_ROLES = FORWARD_ROLES + ("walk_back", "walk_back_fast")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
@@ -308,6 +312,14 @@ class DriveBallToGoal:
             return S["walk_curve_left" if off > 0 else "walk_curve_right"]
         return S["walk_front"]
 
+    def _sidle(self, walk: str, side: float, limit: float) -> str:
+        """A sidle towards `side` (m, + left) when the agent has both sidling walks and |side| is
+        beyond `limit` (> 0): the target's offset comes first, its heading after; else `walk`."""
+        S = self.skills
+        if limit > 0.0 and abs(side) > limit and "walk_sidle_left" in S and "walk_sidle_right" in S:
+            return S["walk_sidle_left" if side > 0 else "walk_sidle_right"]
+        return walk
+
     def _approach(self, p, b, u, n, s, lat) -> str:
         """getRoughlyBehindBall: the point behind the ball, around the ball when not behind it."""
         P = self.p
@@ -337,10 +349,14 @@ class DriveBallToGoal:
         if self._dribble:
             self._kick = False
             self._align_dir = 0
+            walk = self._curve(e_u, P["dribble_curve_deg"])
+            side = self._sidle(walk, fby, P["dribble_sidle_m"])
+            if side != walk:            # the ball off the centre line: sidle to it, the fast walk or not
+                return self._say("dribble", side)
             far = math.hypot(AIM[0] - bx, AIM[1] - by) > P["dribble_fast_dist"]    # the ball from the goal
             if "walk_front_fast" in S and P["dribble_fast_dist"] > 0.0 and far and abs(e_u) <= P["fast_heading_deg"]:
                 return self._say("dribble", S["walk_front_fast"])
-            return self._say("dribble", self._curve(e_u, P["dribble_curve_deg"]))
+            return self._say("dribble", walk)
         c = P["foot_bias_m"]                                 # the line's side, shifted by the bias
         if self._foot is None or (self._foot == "left" and lat > c + 0.05) or (self._foot == "right" and lat < c - 0.05):
             self._foot = "right" if lat > c else "left"      # robot left of the line: the ball to its right
@@ -368,7 +384,7 @@ class DriveBallToGoal:
         if dk > P["pos_dist"]:
             if kx > 0 and abs(bearing) <= P["pos_cone_deg"]:
                 self._align_dir = 0
-                return self._say("position", self._curve(e_u, P["pos_curve_deg"]))
+                return self._say("position", self._sidle(self._curve(e_u, P["pos_curve_deg"]), ky, P["pos_sidle_m"]))
             if ("walk_back" in S and kx < 0 and abs(bearing) >= 180.0 - P["pos_cone_deg"]
                     and fbx <= P["close_ball_x"]):
                 self._align_dir = 0

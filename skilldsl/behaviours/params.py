@@ -219,11 +219,13 @@ def parse_behaviour(text: str, file: str = "<behaviour>", agent_skill_names: Ite
         if clash:
             diags.append(warning("B011", f"the skill {clash[0]} plays a kick role and a moving role",
                                  w.span("skills"), "a kick is latched until it is done: give kicks their own skills"))
-        curves = [r for r in ("walk_curve_left", "walk_curve_right") if r in roles]
-        if len(curves) == 1:
-            other = "walk_curve_right" if curves[0] == "walk_curve_left" else "walk_curve_left"
-            diags.append(warning("B012", f"the role {curves[0]} is given without {other}: the curving walks are never played",
-                                 w.span("skills", curves[0]), f'give both, e.g. {other} = "WalkCurve_{"R" if other.endswith("right") else "L"}"'))
+        for kind, what, skill in (("curve", "curving", "WalkCurve"), ("sidle", "sidling", "WalkSidle")):
+            pair = [r for r in (f"walk_{kind}_left", f"walk_{kind}_right") if r in roles]
+            if len(pair) == 1:
+                other = f"walk_{kind}_right" if pair[0].endswith("left") else f"walk_{kind}_left"
+                diags.append(warning("B012", f"the role {pair[0]} is given without {other}: the {what} walks are never played",
+                                     w.span("skills", pair[0]),
+                                     f'give both, e.g. {other} = "{skill}_{"R" if other.endswith("right") else "L"}"'))
     if has_errors(diags):
         return None, diags
     return BehaviourSpec(file, full, roles, SPACE.with_defaults(full), tuple(given)), diags

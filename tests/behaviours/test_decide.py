@@ -242,6 +242,54 @@ def test_a_curve_is_a_walk_for_the_settling(beh_curve):
     assert b.decide_on(view("Stand"), pct(0, 0, 0, (3.0, 0.8))) == "Stand"
 
 
+@pytest.fixture
+def beh_sidle():
+    names = A0 + ["WalkCurve_L", "WalkCurve_R", "WalkSidle_L", "WalkSidle_R"]
+    spec, _ = load_behaviour(None, names)
+    for side in ("left", "right"):
+        spec.skills[f"walk_curve_{side}"] = f"WalkCurve_{side[0].upper()}"
+        spec.skills[f"walk_sidle_{side}"] = f"WalkSidle_{side[0].upper()}"
+    b = spec.build(None, {"settle_s": 0.0})
+    b.reset(0)
+    return b
+
+
+def test_a_dribble_sidles_towards_a_ball_off_its_centre_line(beh_sidle):
+    b = beh_sidle
+    ball = (5.0, 0.0)
+    # the robot 0.3 m behind the ball, 6 cm to its right (the ball 6 cm left of the robot's centre line)
+    assert b.decide_on(view(), pct(4.7, -0.06, 0.0, ball)) == "WalkFront_S" and b.state == "dribble"   # 0: never
+    b.p["dribble_sidle_m"] = 0.04
+    assert b.decide_on(view(), pct(4.7, -0.06, 0.0, ball)) == "WalkSidle_L" and b.state == "dribble"
+    assert b.decide_on(view(), pct(4.7, 0.06, 0.0, ball)) == "WalkSidle_R" and b.state == "dribble"
+    assert b.decide_on(view(), pct(4.7, 0.02, 0.0, ball)) == "WalkFront_S"        # within dribble_sidle_m
+    # the offset comes before a heading off the kick direction, which curves once the ball is in front
+    b.p["dribble_curve_deg"] = 8.0
+    assert b.decide_on(view(), pct(4.7, -0.01, -10.0, ball)) == "WalkSidle_L"    # the ball 6 cm left
+    assert b.decide_on(view(), pct(4.7, -0.08, 15.0, ball)) == "WalkCurve_R"     # the ball in front
+
+
+def test_the_walk_to_the_kicking_position_sidles_towards_it(beh_sidle):
+    b = beh_sidle
+    b.p["dribble_lateral"] = 0.0
+    ball = (5.0, 0.0)
+    x, y, yaw = kick_position(b, ball, "left")
+    # 0.3 m behind the kicking position and 8 cm to its right, square to the stance
+    assert b.decide_on(view(), pct(x - 0.3, y - 0.08, yaw, ball)) == "WalkFront_S" and b.state == "position"
+    b.p["pos_sidle_m"] = 0.05
+    assert b.decide_on(view(), pct(x - 0.3, y - 0.08, yaw, ball)) == "WalkSidle_L" and b.state == "position"
+    assert b.decide_on(view(), pct(x - 0.3, y - 0.02, yaw, ball)) == "WalkFront_S"
+
+
+def test_sidles_need_both_roles_and_settle_as_walks(beh_sidle):
+    b = beh_sidle
+    b.p["dribble_sidle_m"], b.p["settle_s"] = 0.04, 0.8
+    assert b.decide_on(view("Turn_L"), pct(4.7, -0.06, 0.0, (5.0, 0.0))) == "Stand"     # a walk after a turn
+    del b.skills["walk_sidle_right"]                       # one role alone is never played
+    b.p["settle_s"] = 0.0
+    assert b.decide_on(view(), pct(4.7, -0.06, 0.0, (5.0, 0.0))) == "WalkFront_S"
+
+
 def test_positioning_branches_in_the_papers_order(beh):
     beh.p["dribble_lateral"] = 0.0
     ball = (5.0, 0.0)

@@ -142,6 +142,8 @@ def test_one_curving_walk_without_the_other_warns():
     spec, diags = parse(SKILLS + 'walk_curve_left = "WalkFront_S"\n')
     assert spec and codes(diags) == ["B012"] and "walk_curve_right" in diags[0].message
     assert diags[0].span.line == SKILLS.count("\n") + 1 and "WalkCurve_R" in diags[0].hint
+    spec, diags = parse(SKILLS + 'walk_sidle_right = "WalkFront_S"\n')
+    assert spec and codes(diags) == ["B012"] and "walk_sidle_left" in diags[0].message and "sidling" in diags[0].message
     spec, diags = parse(SKILLS + 'walk_curve_left = "WalkFront_S"\nwalk_curve_right = "WalkFront_S"\n')
     assert spec and diags == []
 
