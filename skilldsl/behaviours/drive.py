@@ -87,7 +87,8 @@ ALIASES = {"threshold_0": "approach_dist", "threshold_1": "pos_dist", "threshold
            "threshold_3": "lateral_m"}
 
 ROLES = ("stand", "walk_front", "walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left",
-         "walk_curve_right", "walk_sidle_left", "walk_sidle_right", "turn_left", "turn_right", "side_left", "side_right", "kick_left", "kick_right")
+         "walk_curve_right", "walk_sidle_left", "walk_sidle_right", "turn_left", "turn_right", "side_left",
+         "side_right", "kick_left", "kick_right")
 OPTIONAL_ROLES = ("walk_front_fast", "walk_back", "walk_back_fast", "walk_curve_left", "walk_curve_right",
                   "walk_sidle_left", "walk_sidle_right")
 FORWARD_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve_right", "walk_sidle_left",
