@@ -1,8 +1,8 @@
 """Fixtures the runtime tests share. `after_walk`: the protocol of the walk-variant tests
 (test_walk_curve.py, test_walk_sidle.py): from a settled Stand, WalkFront_S for `straight`
 passes, then `skill` for `passes` passes, entered at a pass's end as the behaviour switches, then
-the walk again. `agent_text`: an agent from its text, with no error; `walk_variants_text`: the agent of the walk
-and two variants of it (the curves, the sidles) reading A1-A5's walk values."""
+the walk again. `walk_variants_agent`: the agent of the walk and two variants of it (the curves,
+the sidles), every walk reading A1-A5's walk values, loaded with no error."""
 
 import pytest
 
@@ -46,28 +46,13 @@ def after_walk():
     return _after_walk
 
 
-@pytest.fixture(scope="module")
-def agent_text():
-    def load(text: str, where: str):
-        ag = load_agent_text(text, where)
-        errs = [d.message for d in ag.diagnostics if d.severity == "error"]
-        assert not errs, errs
-        return ag
-    return load
-
-
 WALK_PARAMS = "library/agents/walk_front_s.toml"    # A1-A5's walk: its variants take its values
-
-
-def _walk_variants_text(left: str, right: str) -> str:
-    """An agent of Stand, WalkFront_S and two variants of the walk, in and out of it at a pass's
-    end, every walk reading A1-A5's walk file."""
-    return f"""AGENT W
+AGENT = """AGENT W
 USE Stand, WalkFront_S, {left}, {right}
 INITIAL Stand
-SKILL WalkFront_S WITH "{WALK_PARAMS}"
-SKILL {left} WITH "{WALK_PARAMS}"
-SKILL {right} WITH "{WALK_PARAMS}"
+SKILL WalkFront_S WITH "{walk}"
+SKILL {left} WITH "{walk}"
+SKILL {right} WITH "{walk}"
 Stand -> Stand
 Stand <-> WalkFront_S
 WalkFront_S -> WalkFront_S
@@ -78,5 +63,10 @@ WalkFront_S <-> {left}, {right}
 
 
 @pytest.fixture(scope="module")
-def walk_variants_text():
-    return _walk_variants_text
+def walk_variants_agent():
+    def load(left: str, right: str, where: str):
+        ag = load_agent_text(AGENT.format(left=left, right=right, walk=WALK_PARAMS), where)
+        errs = [d.message for d in ag.diagnostics if d.severity == "error"]
+        assert not errs, errs
+        return ag
+    return load

@@ -6,8 +6,8 @@ import pytest
 
 
 @pytest.fixture(scope="module")
-def agent(agent_text, walk_variants_text):
-    return agent_text(walk_variants_text("WalkCurve_L", "WalkCurve_R"), "tests/runtime/test_walk_curve.py")
+def agent(walk_variants_agent):
+    return walk_variants_agent("WalkCurve_L", "WalkCurve_R", "tests/runtime/test_walk_curve.py")
 
 
 def turn(after_walk, world, agent, skill, seed):

@@ -8,8 +8,8 @@ import pytest
 
 
 @pytest.fixture(scope="module")
-def agent(agent_text, walk_variants_text):
-    return agent_text(walk_variants_text("WalkSidle_L", "WalkSidle_R"), "tests/runtime/test_walk_sidle.py")
+def agent(walk_variants_agent):
+    return walk_variants_agent("WalkSidle_L", "WalkSidle_R", "tests/runtime/test_walk_sidle.py")
 
 
 def sidle(after_walk, world, agent, skill, seed):

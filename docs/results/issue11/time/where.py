@@ -24,6 +24,7 @@ import argparse
 import collections
 import json
 import math
+import sys
 from multiprocessing import Pool
 from pathlib import Path
 
@@ -189,7 +190,7 @@ def main(argv=None) -> None:
         print("  outward moves of 0.3 m or more per 100 trials: " + ", ".join(
             f"{k} {v}" for k, v in list(t["outward_moves_per_100_trials"].items())[:6]))
     atomic_write(a.out / "where.json", json.dumps({"command": "python docs/results/issue11/time/where.py "
-                                                   + " ".join(argv if argv is not None else __import__("sys").argv[1:]),
+                                                   + " ".join(argv if argv is not None else sys.argv[1:]),
                                                    "agents": results}, indent=1))
     draw(results, first_rows, a.out)
 
