@@ -28,7 +28,8 @@ def _add_task_args(p, params_help="parameter file (TOML or UT tab form): startin
                    help="with an agent: optimise its behaviour's thresholds (the paper's A5) instead of a skill")
     p.add_argument("--thresholds", metavar="NAMES", default="",
                    help="with an agent and --skill: also these thresholds of its behaviour (comma-separated, "
-                        "e.g. settle_s,step_settle_s), optimised together with the skill")
+                        "e.g. settle_s,step_settle_s), optimised together with the skill; with --behaviour: "
+                        "only these thresholds, the others keep the agent's values")
     p.add_argument("--task", default="walk_front", help=TASKS_HELP)
     p.add_argument("--params", action="append", default=[], metavar="FILE", help=params_help)
     p.add_argument("--no-noise", action="store_true", help="turn the simulator's noise off")
@@ -344,8 +345,15 @@ def _write_agent(args, summary) -> int:
     comment = _agent_comment(args, summary)
     try:
         if args.skill == "behaviour":
-            agent_path, params_path = with_behaviour(args.skillfile, summary["params"], args.out_agent,
-                                                     comment=comment)
+            values = summary["params"]
+            if thresholds:        # the answer holds those thresholds; the file holds all of them
+                from ..tasks.score import _scoring
+                values = {**_scoring(args.skillfile, False)[2].spec.values, **values}
+            agent_path, params_path = with_behaviour(args.skillfile, values, args.out_agent,
+                                                     comment=comment,
+                                                     **({"origin": f"{', '.join(thresholds)} optimised, the others from agent "
+                                                                   f"{Path(args.skillfile).stem}"}
+                                                        if thresholds else {}))
         elif thresholds:
             return _write_agent_with_thresholds(args, summary, thresholds, comment)
         else:
@@ -364,7 +372,8 @@ def _agent_comment(args, summary) -> str:
     what = "its behaviour's thresholds" if args.skill == "behaviour" else args.skill
     thresholds = _thresholds(args)
     if thresholds:
-        what += f" and the thresholds {', '.join(thresholds)}"
+        what = (f"its behaviour's thresholds {', '.join(thresholds)}" if args.skill == "behaviour"
+                else what + f" and the thresholds {', '.join(thresholds)}")
     fin = summary.get("final") or {}
     lines = [f"Agent {Path(args.out_agent).stem}: {args.skillfile} with {what} optimised inside it under time to score:",
              f"  {_command_line(args)}"]

@@ -289,7 +289,8 @@ class TimeToScore:
     With `thresholds` (names of the behaviour's thresholds) the candidate is the node's
     parameters followed by those thresholds, optimised together: a skill and the behaviour that
     plays it depend on each other (how long the robot settles before a walk, say), and this is
-    the paper's interdependence at the grain of one skill.
+    the paper's interdependence at the grain of one skill. With node "behaviour" and `thresholds`
+    the candidate is those thresholds alone; the behaviour's others keep the agent's values.
 
     Picklable and small: it holds the agent's path; each worker loads the agent, its behaviour
     and the world once (the per-process cache of score_trial) and compiles only the node."""
@@ -321,15 +322,6 @@ class TimeToScore:
         except ScoreSetupError as exc:
             return None, list(exc.diagnostics)
         thresholds = tuple(kw.get("thresholds") or ())
-        if node == cls.BEHAVIOUR:
-            if thresholds:
-                return None, [error("T004", "--thresholds goes with --skill NODE: with --behaviour every "
-                                            "threshold is optimised already")]
-            return cls(agent_path, node, **kw), []
-        n = agent.nodes.get(node)
-        if n is None or n.loaded is None or n.loaded.template is None:
-            return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
-                                hint=did_you_mean(node, agent.nodes) or f"skills: {', '.join(agent.nodes)}")]
         if thresholds:
             factory = _scoring(agent_path, kw.get("truth", False))[2]
             names = factory.spec.space.names
@@ -339,6 +331,13 @@ class TimeToScore:
                                         hint=did_you_mean(t, names) or f"thresholds: {', '.join(names)}")]
             if len(set(thresholds)) != len(thresholds):
                 return None, [error("T004", f"--thresholds names a threshold twice: {', '.join(thresholds)}")]
+        if node == cls.BEHAVIOUR:          # with thresholds: only those, the others keep the agent's values
+            return cls(agent_path, node, **kw), []
+        n = agent.nodes.get(node)
+        if n is None or n.loaded is None or n.loaded.template is None:
+            return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
+                                hint=did_you_mean(node, agent.nodes) or f"skills: {', '.join(agent.nodes)}")]
+        if thresholds:
             clash = sorted(set(thresholds) & set(n.param_space().names))
             if clash:
                 return None, [error("T004", f"{node} has a PARAM named like the threshold {clash[0]}: "
@@ -362,6 +361,9 @@ class TimeToScore:
         """The node's parameters, its own values (the agent's parameter file) as the defaults."""
         agent, _, factory, _ = self._setup()
         if self.node == self.BEHAVIOUR:
+            if self.thresholds:
+                from ..params import ParamSpace
+                return ParamSpace(factory.spec.space[t] for t in self.thresholds)
             return factory.spec.space
         sp = agent.nodes[self.node].param_space()
         if self.thresholds:
@@ -390,10 +392,14 @@ class TimeToScore:
     def env(self, x) -> dict:
         agent, _, factory, _ = self._setup()
         if self.node == self.BEHAVIOUR:
-            sp = factory.spec.space
+            sp = self.space()
             if isinstance(x, dict):
                 return {**factory.spec.values, **x}
-            return {**factory.spec.values, **dict(zip(sp.names, np.asarray(x, dtype=float).ravel().tolist()))}
+            vec = np.asarray(x, dtype=float).ravel()
+            if len(vec) != len(sp.names):
+                raise ValueError(f"the behaviour's {len(sp.names)} threshold(s) need a vector of as many values, "
+                                 f"got {len(vec)}")
+            return {**factory.spec.values, **dict(zip(sp.names, vec.tolist()))}
         if self.thresholds:
             return self.split(x)[0]
         node = agent.nodes[self.node]

@@ -164,8 +164,49 @@ def test_a_skill_and_some_thresholds_are_one_candidate():
         t.split(sp.defaults[:12])
     bad, d = TimeToScore.load(A0, "WalkFront_S", thresholds=("settle",))
     assert bad is None and d[0].code == "T004" and "settle_s" in d[0].hint
-    bad, d = TimeToScore.load(A0, "behaviour", thresholds=("settle_s",))
-    assert bad is None and d[0].code == "T004"
+    bad, d = TimeToScore.load(A0, "behaviour", thresholds=("settle_s", "settle_s"))
+    assert bad is None and d[0].code == "T004" and "twice" in d[0].message
+
+
+def test_some_of_the_behaviours_thresholds_are_the_candidate_and_the_rest_keep_the_agents():
+    """--behaviour --thresholds: the candidate is those thresholds alone, at the agent's values;
+    every other threshold stays the agent's own (A5's, not the behaviour's defaults)."""
+    a5 = "library/agents/A5.agent"
+    t, diags = TimeToScore.load(a5, "behaviour", cap_s=4.0, thresholds=("kick_ball_x", "settle_s"))
+    assert not diags
+    own = t._setup()[2].spec.values
+    sp = t.space()
+    assert sp.names == ("kick_ball_x", "settle_s") and sp.defaults == pytest.approx([own["kick_ball_x"], own["settle_s"]])
+    env = t.env([0.27, 0.5])
+    assert env["kick_ball_x"] == 0.27 and env["settle_s"] == 0.5 and env["approach_dist"] == own["approach_dist"]
+    with pytest.raises(ValueError, match="2 threshold"):
+        t.env([0.27])
+    whole, _ = TimeToScore.load(a5, "behaviour", cap_s=4.0)
+    assert t.evaluate(sp.defaults, 5).info == whole.evaluate(whole.space().defaults, 5).info
+    bad, d = TimeToScore.load(a5, "behaviour", thresholds=("kick_x",))
+    assert bad is None and d[0].code == "T004" and "kick_ball_x" in d[0].hint
+
+
+def test_optimize_some_thresholds_writes_the_whole_behaviour_file(tmp_path, capsys):
+    a5 = "library/agents/A5.agent"
+    out = tmp_path / "run"
+    rc = main(["optimize", a5, "--behaviour", "--thresholds", "kick_ball_x", "--budget", "2", "--popsize", "2",
+               "--avg", "1", "--cap", "3", "--reeval", "1", "--workers", "1", "-q",
+               "--out", str(out), "--out-agent", str(tmp_path / "A5k.agent")])
+    assert rc == 0, capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert list(s["params"]) == ["kick_ball_x"] and s["task_config"]["thresholds"] == ["kick_ball_x"]
+    g = load_agent(tmp_path / "A5k.agent")
+    from skilldsl.behaviours import load_behaviour
+    spec, diags = load_behaviour(g.behaviour.path, list(g.nodes))
+    assert not [d for d in diags if d.severity == "error"]
+    src = load_behaviour(load_agent(a5).behaviour.path, list(g.nodes))[0]
+    assert spec.values["kick_ball_x"] == pytest.approx(s["params"]["kick_ball_x"])
+    assert {k: v for k, v in spec.values.items() if k != "kick_ball_x"} == \
+        pytest.approx({k: v for k, v in src.values.items() if k != "kick_ball_x"})
+    assert "kick_ball_x optimised, the others from agent A5" in g.behaviour.path.read_text()
+    assert _head_of(tmp_path / "A5k.agent").startswith(
+        f"# Agent A5k: {a5} with its behaviour's thresholds kick_ball_x optimised")
 
 
 def test_optimize_a_node_with_thresholds_writes_both_files_and_the_agent(tmp_path, capsys):
