@@ -20,7 +20,7 @@ SCORES = {                     # the library agent: its kept Table 3 score (docs
     "A2": KEPT / "a2-dribble" / "score-A2dc",
     "A3": KEPT / "a2-dribble" / "line" / "score-A3d_start",
     "A4": KEPT / "a2-dribble" / "line" / "score-A4",
-    "A5": KEPT / "a2-dribble" / "library" / "score-A5",
+    "A5": KEPT / "a2-dribble" / "library-s1" / "score-A5",
 }
 TRIALS = 3
 FIRST = {"A3": 36, "A4": 36}   # A4 plays as A3 but in 10 of the 500 trials, the first of them 1036
