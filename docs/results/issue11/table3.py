@@ -127,8 +127,9 @@ def main(argv=None):
     for prev, r in zip(rows, rows[1:]):
         r["paired_vs_first"] = paired(times[r["agent"]], times[first])
         r["paired_vs_previous"] = paired(times[r["agent"]], times[prev["agent"]])
-    lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | falls | minus {first}, paired (se) s "
-             f"| minus the row above, paired (se) s | command |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"| agent | paper (500 trials) | ours: mean (se) s | median s | goals | caps (of them stuck) | falls "
+             f"| minus {first}, paired (se) s | minus the row above, paired (se) s | command |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
 
     def fmt(d):
         return f"{d['mean']:+.1f} ({d['stderr']:.1f}) over {d['n']}" if d else "–"
@@ -136,7 +137,8 @@ def main(argv=None):
         p = PAPER.get(r["agent"])
         ps = f"{p[0]:.2f} ({p[1]:.2f})" if p else ("between A0 and A5" if r["agent"] in ("A1", "A2", "A3", "A4") else "–")
         lines.append(f"| {r['agent']} | {ps} | {r['mean_s']:.1f} ({r['stderr_s']:.1f}) | {r['median_s']:.1f} | "
-                     f"{r['goals']}/{r['runs']} | {r['falls']} | {fmt(r.get('paired_vs_first'))} | "
+                     f"{r['goals']}/{r['runs']} | {r['not_scored']} ({r['stuck']}) | {r['falls']} | "
+                     f"{fmt(r.get('paired_vs_first'))} | "
                      f"{fmt(r.get('paired_vs_previous'))} | `{r['command']}` |")
     md = "\n".join(lines) + "\n" + (f"\n{a.note}\n" if a.note else "")
     atomic_write(out / "table3.md", md)
