@@ -95,6 +95,28 @@ FORWARD_ROLES = ("walk_front", "walk_front_fast", "walk_curve_left", "walk_curve
                  "walk_sidle_right")
 WALK_ROLES = FORWARD_ROLES + ("walk_back", "walk_back_fast")
 REQUIRED_ROLES = tuple(r for r in ROLES if r not in OPTIONAL_ROLES)
+# The thresholds that act only through optional roles: decide reads each only when the behaviour
+# file gives every role named here (the back and fast walks' tests, _curve, _sidle). Without
+# them a threshold's value changes nothing (tests/behaviours/test_inert.py plays a trial to check).
+NEEDS_ROLES: dict[str, tuple[str, ...]] = {
+    "back_dist": ("walk_back",), "back_bearing_deg": ("walk_back",),
+    "back_fast_dist": ("walk_back", "walk_back_fast"),
+    "fast_dist": ("walk_front_fast",), "fast_heading_deg": ("walk_front_fast",),
+    "dribble_fast_dist": ("walk_front_fast",),
+    "curve_deg": ("walk_curve_left", "walk_curve_right"),
+    "dribble_curve_deg": ("walk_curve_left", "walk_curve_right"),
+    "pos_curve_deg": ("walk_curve_left", "walk_curve_right"),
+    "dribble_sidle_m": ("walk_sidle_left", "walk_sidle_right"),
+    "pos_sidle_m": ("walk_sidle_left", "walk_sidle_right"),
+}
+
+
+def inert_thresholds(roles) -> dict[str, tuple[str, ...]]:
+    """The thresholds that do nothing for a behaviour with these roles (role -> skill, or role
+    names), each with the roles it lacks, in the threshold table's order."""
+    have = {r for r in roles}
+    return {t: tuple(r for r in NEEDS_ROLES[t] if r not in have) for t in SPACE.names
+            if t in NEEDS_ROLES and not all(r in have for r in NEEDS_ROLES[t])}
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
 

@@ -332,7 +332,8 @@ class TimeToScore:
             if len(set(thresholds)) != len(thresholds):
                 return None, [error("T004", f"--thresholds names a threshold twice: {', '.join(thresholds)}")]
         if node == cls.BEHAVIOUR:          # with thresholds: only those, the others keep the agent's values
-            return cls(agent_path, node, **kw), []
+            return cls(agent_path, node, **kw), cls._inert_warning(agent_path, agent.name, thresholds,
+                                                                   kw.get("truth", False))
         n = agent.nodes.get(node)
         if n is None or n.loaded is None or n.loaded.template is None:
             return None, [error("T002", f"agent {agent.name} has no skill node '{node}' with a template",
@@ -343,6 +344,23 @@ class TimeToScore:
                 return None, [error("T004", f"{node} has a PARAM named like the threshold {clash[0]}: "
                                             "the two cannot be optimised together")]
         return cls(agent_path, node, **kw), []
+
+    @staticmethod
+    def _inert_warning(agent_path, name: str, thresholds, truth: bool) -> list:
+        """T006 (a warning) where some of the thresholds a behaviour run searches do nothing in
+        this agent: their roles are not in its behaviour file (drive.NEEDS_ROLES). They are
+        searched all the same (the search's space stays the behaviour's, so a run repeats)."""
+        from ..behaviours.drive import inert_thresholds
+        from ..diagnostics import warning
+        factory = _scoring(agent_path, truth)[2]
+        searched = tuple(thresholds) or factory.spec.space.names
+        inert = {t: r for t, r in inert_thresholds(factory.spec.skills).items() if t in searched}
+        if not inert:
+            return []
+        lacks = sorted({r for rs in inert.values() for r in rs})
+        return [warning("T006", f"{len(inert)} of the {len(searched)} thresholds searched do nothing in agent "
+                                f"{name}, whose behaviour has no role {', '.join(lacks)}: {', '.join(inert)}",
+                        hint="they are searched all the same; --thresholds NAMES searches only the ones named")]
 
     def _setup(self):
         return _scoring(self.agent_path, self.truth)
