@@ -114,9 +114,9 @@ NEEDS_ROLES: dict[str, tuple[str, ...]] = {
 def inert_thresholds(roles) -> dict[str, tuple[str, ...]]:
     """The thresholds that do nothing for a behaviour with these roles (role -> skill, or role
     names), each with the roles it lacks, in the threshold table's order."""
-    have = {r for r in roles}
-    return {t: tuple(r for r in NEEDS_ROLES[t] if r not in have) for t in SPACE.names
-            if t in NEEDS_ROLES and not all(r in have for r in NEEDS_ROLES[t])}
+    have = set(roles)
+    lacking = ((t, tuple(r for r in NEEDS_ROLES.get(t, ()) if r not in have)) for t in SPACE.names)
+    return {t: lacks for t, lacks in lacking if lacks}
 STATES = ("approach", "position", "turn", "align", "kick", "dribble", "search", "unblock", "fallen")
 
 

@@ -345,15 +345,13 @@ def _write_agent(args, summary) -> int:
     comment = _agent_comment(args, summary)
     try:
         if args.skill == "behaviour":
-            values = summary["params"]
+            values, origin = summary["params"], None
             if thresholds:        # the answer holds those thresholds; the file holds all of them
                 from ..tasks.score import _scoring
                 values = {**_scoring(args.skillfile, False)[2].spec.values, **values}
-            agent_path, params_path = with_behaviour(args.skillfile, values, args.out_agent,
-                                                     comment=comment,
-                                                     **({"origin": f"{', '.join(thresholds)} optimised, the others from agent "
-                                                                   f"{Path(args.skillfile).stem}"}
-                                                        if thresholds else {}))
+                origin = f"{', '.join(thresholds)} optimised, the others from agent {Path(args.skillfile).stem}"
+            agent_path, params_path = with_behaviour(args.skillfile, values, args.out_agent, comment=comment,
+                                                     origin=origin)
         elif thresholds:
             return _write_agent_with_thresholds(args, summary, thresholds, comment)
         else:

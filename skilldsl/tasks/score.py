@@ -410,9 +410,9 @@ class TimeToScore:
     def env(self, x) -> dict:
         agent, _, factory, _ = self._setup()
         if self.node == self.BEHAVIOUR:
-            sp = self.space()
             if isinstance(x, dict):
                 return {**factory.spec.values, **x}
+            sp = self.space()
             vec = np.asarray(x, dtype=float).ravel()
             if len(vec) != len(sp.names):
                 raise ValueError(f"the behaviour's {len(sp.names)} threshold(s) need a vector of as many values, "
